@@ -1,0 +1,79 @@
+//! `duet`: compiles recorded bimanual demonstrations into dual-arm robot plans.
+//!
+//! This file is only the command line: it parses arguments, calls a command, prints its error
+//! and sets the exit status (1 for bad input). The commands live in their own modules; all
+//! file IO of the program happens in [`load`] and in the commands' output code.
+
+mod inspect;
+mod load;
+
+use std::process::ExitCode;
+
+use clap::{Args, Parser, Subcommand};
+
+/// Compile a recorded human bimanual demonstration into a plan for two robot arms.
+#[derive(Debug, Parser)]
+#[command(name = "duet", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Show what a recording holds: format, frame, rate, entities, coverage, gaps, warnings.
+    Inspect {
+        #[command(flatten)]
+        recording: RecordingArgs,
+        /// Print JSON instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+/// How to find and read a recording; shared by every command that reads one.
+#[derive(Debug, Clone, Args)]
+pub struct RecordingArgs {
+    /// The recording: a .csv, .mcap or Motive .csv file, or a KIT take folder.
+    pub path: std::path::PathBuf,
+    /// The scene manifest (default: <stem>.scene.toml beside the recording, or scene.toml in
+    /// its folder).
+    #[arg(long, value_name = "FILE")]
+    pub scene: Option<std::path::PathBuf>,
+    /// MCAP: the fixed frame to express every pose in (default: the root of the tf tree).
+    #[arg(long, value_name = "NAME")]
+    pub frame: Option<String>,
+    /// MCAP: read only this topic (repeatable).
+    #[arg(long = "topic", value_name = "TOPIC")]
+    pub topics: Vec<String>,
+    /// Rate of the uniform clock in Hz (default: the native rate). For a KIT take, which has
+    /// no timestamps, this is its frame rate (default 30).
+    #[arg(long, value_name = "HZ")]
+    pub rate: Option<f64>,
+    /// The entity that is the right hand (overrides the manifest).
+    #[arg(long, value_name = "NAME")]
+    pub right_hand: Option<String>,
+    /// The entity that is the left hand (overrides the manifest).
+    #[arg(long, value_name = "NAME")]
+    pub left_hand: Option<String>,
+    /// Longest gap in seconds that is still interpolated (default 0.25).
+    #[arg(long, value_name = "SECONDS")]
+    pub max_gap: Option<f64>,
+    /// Samples implying a faster motion in m/s are dropped (default 5).
+    #[arg(long, value_name = "M_PER_S")]
+    pub max_speed: Option<f64>,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Command::Inspect { recording, json } => inspect::run(recording, *json),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(error) => {
+            eprintln!("error: {error}");
+            ExitCode::from(1)
+        }
+    }
+}

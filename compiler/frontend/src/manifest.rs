@@ -1,0 +1,350 @@
+//! The scene manifest: what the recording alone cannot say.
+//!
+//! ```toml
+//! [hands]
+//! right = "RightHand"
+//! left = "LeftHand"
+//!
+//! [units]
+//! length = "mm"            # for formats that do not declare units (canonical CSV, MCAP)
+//!
+//! [objects]
+//! ignore = ["calibration_wand"]
+//! aliases = { obj_17 = "cup" }
+//!
+//! [robots.arm_x]           # the two Panda bases, in the recording's fixed frame
+//! position = [0.0, -0.4, 0.0]
+//! yaw_deg = 0.0
+//!
+//! [analysis]
+//! max_gap_s = 0.25
+//! ```
+//!
+//! Every table is optional. An unknown key is an error that names its line and suggests the
+//! closest valid key. Names of entities are kept with their spans so that a name that is not
+//! in the recording can be reported at its line.
+
+use std::collections::BTreeMap;
+use std::ops::Range;
+
+use serde::Deserialize;
+use toml::Spanned;
+
+use crate::{LengthUnit, Place, ReadError};
+
+/// A parsed scene manifest.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Manifest {
+    /// Which entities are the hands.
+    #[serde(default)]
+    pub hands: Hands,
+    /// Units of formats that do not declare them.
+    #[serde(default)]
+    pub units: Units,
+    /// Object aliases and entities to ignore.
+    #[serde(default)]
+    pub objects: Objects,
+    /// The two robot arms.
+    #[serde(default)]
+    pub robots: Robots,
+    /// Overrides of analysis parameters.
+    #[serde(default)]
+    pub analysis: Analysis,
+}
+
+/// `[hands]`.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Hands {
+    /// The entity that is the right hand.
+    pub right: Option<Spanned<String>>,
+    /// The entity that is the left hand.
+    pub left: Option<Spanned<String>>,
+}
+
+/// `[units]`.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Units {
+    /// `"m"`, `"cm"` or `"mm"`.
+    pub length: Option<Spanned<String>>,
+}
+
+/// `[objects]`.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Objects {
+    /// Entities to leave out of the analysis (calibration wands, markers on the table).
+    #[serde(default)]
+    pub ignore: Vec<Spanned<String>>,
+    /// Display names: recording name → name used in plans and reports.
+    #[serde(default)]
+    pub aliases: BTreeMap<String, Spanned<String>>,
+}
+
+/// `[robots]`: the two Pandas.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Robots {
+    /// The first arm.
+    pub arm_x: Option<Robot>,
+    /// The second arm.
+    pub arm_y: Option<Robot>,
+}
+
+/// One robot arm's placement.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Robot {
+    /// Base position in the recording's fixed frame, metres.
+    pub position: [f64; 3],
+    /// Rotation of the base about the vertical axis, degrees.
+    #[serde(default)]
+    pub yaw_deg: f64,
+    /// Network address of the arm's controller, for real execution.
+    pub host: Option<String>,
+}
+
+/// `[analysis]`: parameter overrides. Each is in physical units; `None` keeps the default.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Analysis {
+    /// Rate of the uniform clock, Hz (default: the recording's native rate).
+    pub rate_hz: Option<f64>,
+    /// Longest gap that is still interpolated, seconds.
+    pub max_gap_s: Option<f64>,
+    /// Fastest plausible motion of any entity, metres per second.
+    pub max_speed_m_per_s: Option<f64>,
+}
+
+/// A manifest together with its text, so that spans can be turned into line numbers.
+#[derive(Debug, Clone)]
+pub struct ManifestFile {
+    /// The manifest's path as the user named it.
+    pub file: String,
+    /// Its text.
+    pub text: String,
+    /// The parsed manifest.
+    pub manifest: Manifest,
+}
+
+impl ManifestFile {
+    /// The 1-based line of a byte span of the manifest text.
+    pub fn line_of(&self, span: &Range<usize>) -> u64 {
+        line_of(&self.text, span.start)
+    }
+
+    /// An error at the line of `span`.
+    pub fn error_at(&self, span: &Range<usize>, message: impl Into<String>) -> ReadError {
+        ReadError::new(self.file.clone(), Place::Line(self.line_of(span)), message)
+    }
+
+    /// The length unit, if the manifest gives one.
+    pub fn length_unit(&self) -> Result<Option<LengthUnit>, ReadError> {
+        let Some(length) = &self.manifest.units.length else {
+            return Ok(None);
+        };
+        LengthUnit::parse(length.get_ref())
+            .map(Some)
+            .ok_or_else(|| {
+                self.error_at(
+                    &length.span(),
+                    format!("[units] length: unknown unit '{}'", length.get_ref()),
+                )
+                .expected("\"m\", \"cm\" or \"mm\"")
+            })
+    }
+}
+
+/// Parses a manifest. `file` names it in errors.
+pub fn parse(file: &str, text: &str) -> Result<ManifestFile, ReadError> {
+    let manifest: Manifest =
+        toml::from_str(text).map_err(|error| toml_error(file, text, &error))?;
+    let parsed = ManifestFile {
+        file: file.to_owned(),
+        text: text.to_owned(),
+        manifest,
+    };
+    check_values(&parsed)?;
+    Ok(parsed)
+}
+
+/// Valid keys of each table, for suggestions.
+const TABLE_KEYS: &[(&str, &[&str])] = &[
+    ("", &["hands", "units", "objects", "robots", "analysis"]),
+    ("hands", &["right", "left"]),
+    ("units", &["length"]),
+    ("objects", &["ignore", "aliases"]),
+    ("robots", &["arm_x", "arm_y"]),
+    ("robot", &["position", "yaw_deg", "host"]),
+    ("analysis", &["rate_hz", "max_gap_s", "max_speed_m_per_s"]),
+];
+
+fn toml_error(file: &str, text: &str, error: &toml::de::Error) -> ReadError {
+    let line = error.span().map_or(1, |span| line_of(text, span.start));
+    let message = error.message().trim().to_owned();
+    // serde reports unknown keys as "unknown field `x`, expected ..."; say it in our words and
+    // add the closest valid key.
+    if let Some(rest) = message.strip_prefix("unknown field `")
+        && let Some((key, expected)) = rest.split_once('`')
+    {
+        let valid: Vec<&str> = expected
+            .split('`')
+            .enumerate()
+            .filter(|(index, _)| index % 2 == 1)
+            .map(|(_, name)| name)
+            .collect();
+        let table = TABLE_KEYS
+            .iter()
+            .find(|(_, keys)| !valid.is_empty() && keys.iter().copied().eq(valid.iter().copied()))
+            .map(|(table, _)| *table);
+        let mut error = ReadError::new(
+            file,
+            Place::Line(line),
+            match table {
+                Some("") => format!("unknown table '{key}'"),
+                Some("robot") => format!("unknown key '{key}' in a [robots] arm"),
+                Some(table) => format!("unknown key '{key}' in [{table}]"),
+                None => format!("unknown key '{key}'"),
+            },
+        );
+        let mut expected = format!("one of {}", valid.join(", "));
+        if let Some(closest) = crate::suggest::closest(key, valid.iter().copied()) {
+            expected.push_str(&format!(" (did you mean '{closest}'?)"));
+        }
+        error = error.expected(expected);
+        return error;
+    }
+    ReadError::new(
+        file,
+        Place::Line(line),
+        format!("invalid manifest: {message}"),
+    )
+}
+
+fn check_values(parsed: &ManifestFile) -> Result<(), ReadError> {
+    parsed.length_unit()?;
+    let analysis = &parsed.manifest.analysis;
+    for (key, value) in [
+        ("rate_hz", analysis.rate_hz),
+        ("max_gap_s", analysis.max_gap_s),
+        ("max_speed_m_per_s", analysis.max_speed_m_per_s),
+    ] {
+        if let Some(value) = value
+            && !(value.is_finite() && value > 0.0)
+        {
+            return Err(ReadError::new(
+                parsed.file.clone(),
+                Place::Key(format!("[analysis] {key}")),
+                format!("{value} is not allowed"),
+            )
+            .expected("a positive number"));
+        }
+    }
+    for (arm, robot) in [
+        ("arm_x", &parsed.manifest.robots.arm_x),
+        ("arm_y", &parsed.manifest.robots.arm_y),
+    ] {
+        if let Some(robot) = robot
+            && !(robot.position.iter().all(|v| v.is_finite()) && robot.yaw_deg.is_finite())
+        {
+            return Err(ReadError::new(
+                parsed.file.clone(),
+                Place::Key(format!("[robots.{arm}]")),
+                "the base pose is not finite",
+            )
+            .expected("finite numbers in metres and degrees"));
+        }
+    }
+    Ok(())
+}
+
+fn line_of(text: &str, offset: usize) -> u64 {
+    let end = offset.min(text.len());
+    text.as_bytes()[..end]
+        .iter()
+        .filter(|&&byte| byte == b'\n')
+        .count() as u64
+        + 1
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn full_manifest_parses() {
+        let text = r#"
+[hands]
+right = "RightHand"
+left = "LeftHand"
+
+[units]
+length = "mm"
+
+[objects]
+ignore = ["wand"]
+aliases = { obj_17 = "cup" }
+
+[robots.arm_x]
+position = [0.0, -0.4, 0.0]
+yaw_deg = 90
+
+[analysis]
+max_gap_s = 0.3
+"#;
+        let parsed = parse("s.toml", text).unwrap();
+        let manifest = &parsed.manifest;
+        assert_eq!(
+            manifest.hands.right.as_ref().unwrap().get_ref(),
+            "RightHand"
+        );
+        assert_eq!(
+            parsed.line_of(&manifest.hands.left.as_ref().unwrap().span()),
+            4
+        );
+        assert_eq!(parsed.length_unit().unwrap(), Some(LengthUnit::Millimetres));
+        assert_eq!(manifest.objects.aliases["obj_17"].get_ref(), "cup");
+        assert_eq!(manifest.robots.arm_x.as_ref().unwrap().yaw_deg, 90.0);
+        assert_eq!(manifest.analysis.max_gap_s, Some(0.3));
+    }
+
+    #[test]
+    fn unknown_keys_suggest_the_closest() {
+        let error = parse("s.toml", "[hands]\nrihgt = \"R\"\n").unwrap_err();
+        assert_eq!(
+            error.to_string(),
+            "s.toml:2: unknown key 'rihgt' in [hands]; expected one of right, left (did you mean 'right'?)"
+        );
+        let error = parse("s.toml", "[hand]\nright = \"R\"\n").unwrap_err();
+        assert_eq!(
+            error.to_string(),
+            "s.toml:1: unknown table 'hand'; expected one of hands, units, objects, robots, analysis (did you mean 'hands'?)"
+        );
+        let error = parse("s.toml", "[analysis]\nmax_gap = 1.0\n").unwrap_err();
+        assert!(
+            error.to_string().contains("did you mean 'max_gap_s'?"),
+            "{error}"
+        );
+    }
+
+    #[test]
+    fn bad_values_are_errors() {
+        let error = parse("s.toml", "[units]\nlength = \"furlong\"\n").unwrap_err();
+        assert_eq!(
+            error.to_string(),
+            "s.toml:2: [units] length: unknown unit 'furlong'; expected \"m\", \"cm\" or \"mm\""
+        );
+        let error = parse("s.toml", "[analysis]\nmax_gap_s = -1\n").unwrap_err();
+        assert_eq!(
+            error.to_string(),
+            "s.toml: [analysis] max_gap_s: -1 is not allowed; expected a positive number"
+        );
+        let error = parse("s.toml", "[hands\n").unwrap_err();
+        assert!(
+            error.to_string().starts_with("s.toml:1: invalid manifest"),
+            "{error}"
+        );
+    }
+}

@@ -1,0 +1,23 @@
+//! Duet's intermediate representations.
+//!
+//! Every frontend lowers into a [`Recording`]: the entities of a demonstration (hands and
+//! objects) and, for each, its timestamped 6D poses in metres and seconds, in one fixed frame,
+//! with t = 0 at the first sample. The conditioning pass turns it into a [`SampledRecording`]:
+//! every entity on one uniform clock, with gaps kept as gaps.
+//!
+//! Architecture invariant: this crate does no IO (clippy's `disallowed-methods` in this crate's
+//! `clippy.toml` enforces it). It holds data, the rules the data obeys ([`validate`]) and
+//! nothing else.
+
+pub mod recording;
+pub mod sampled;
+pub mod validate;
+
+pub use recording::{
+    Entity, EntityId, Pose, Recording, RecordingBuilder, Role, SourceFormat, TimeSource, Track,
+    Warning,
+};
+pub use sampled::{
+    Clock, ConditioningReport, EntityConditioning, Gap, RateOrigin, SampledRecording, SampledTrack,
+};
+pub use validate::{ValidationError, validate_recording, validate_sampled};

@@ -1,0 +1,8 @@
+//! Duet's passes: plain functions from one IR to the next, named by what they compute.
+//!
+//! Architecture invariant: passes see only the IR (`duet-ir`) and do no IO (this crate's
+//! `clippy.toml` forbids it). Each pass's output can be checked with `duet_ir::validate_*`.
+
+pub mod condition;
+
+pub use condition::{ConditioningParams, condition};

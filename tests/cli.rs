@@ -1,0 +1,237 @@
+//! End-to-end tests of the `duet` binary, driven by data.
+//!
+//! - Every recording under `examples/` is inspected (text and JSON); the output is an insta
+//!   snapshot, and a second run must give the same bytes.
+//! - Every input under `tests/data/<format>/` is inspected and its exit status, stdout and
+//!   stderr are a snapshot; inputs named `bad_*` must fail with status 1, and no input may
+//!   make the program panic.
+//!
+//! Paths are relative to the repository root so that snapshots read like a user's terminal.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .canonicalize()
+        .expect("repository root")
+}
+
+struct Run {
+    status: i32,
+    stdout: String,
+    stderr: String,
+}
+
+fn duet(args: &[&str]) -> Run {
+    let output = Command::new(env!("CARGO_BIN_EXE_duet"))
+        .args(args)
+        .current_dir(root())
+        .env_remove("RUST_BACKTRACE")
+        .output()
+        .expect("run duet");
+    Run {
+        status: output.status.code().unwrap_or(-1),
+        stdout: String::from_utf8_lossy(&output.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&output.stderr).into_owned(),
+    }
+}
+
+/// Recordings under `dir` (relative to the root): recording files, and folders holding a
+/// `3d_objects` folder (KIT takes). Sorted, so the order of snapshots is stable.
+fn recordings(dir: &str) -> Vec<String> {
+    let mut found = Vec::new();
+    let mut stack = vec![root().join(dir)];
+    while let Some(folder) = stack.pop() {
+        let Ok(entries) = std::fs::read_dir(&folder) else {
+            continue;
+        };
+        for entry in entries.flatten() {
+            let path = entry.path();
+            let relative = path
+                .strip_prefix(root())
+                .expect("under root")
+                .to_string_lossy()
+                .into_owned();
+            if path.is_dir() {
+                if path.join("3d_objects").is_dir() {
+                    found.push(relative);
+                } else if path
+                    .file_name()
+                    .is_some_and(|name| name != "tools" && name != "3d_objects")
+                {
+                    stack.push(path);
+                }
+            } else if relative.ends_with(".csv") || relative.ends_with(".mcap") {
+                found.push(relative);
+            }
+        }
+    }
+    found.sort();
+    found
+}
+
+fn snapshot_name(path: &str) -> String {
+    path.replace(['/', '.'], "_")
+}
+
+#[test]
+fn inspect_every_example() {
+    let examples = recordings("examples");
+    assert!(
+        examples.len() >= 4,
+        "examples in every format, found {examples:?}"
+    );
+    for example in examples {
+        let text = duet(&["inspect", &example]);
+        assert_eq!(text.status, 0, "{example}: {}", text.stderr);
+        let json = duet(&["inspect", &example, "--json"]);
+        assert_eq!(json.status, 0, "{example}: {}", json.stderr);
+        let again = duet(&["inspect", &example, "--json"]);
+        assert_eq!(
+            json.stdout, again.stdout,
+            "{example}: output must be deterministic"
+        );
+
+        let value: serde_json::Value =
+            serde_json::from_str(&json.stdout).expect("inspect --json prints JSON");
+        for key in [
+            "format",
+            "frame",
+            "rate_hz",
+            "duration_s",
+            "entities",
+            "warnings",
+        ] {
+            assert!(value.get(key).is_some(), "{example}: --json lacks '{key}'");
+        }
+        for entity in value["entities"].as_array().expect("entities") {
+            for key in ["name", "role", "samples", "first", "last", "coverage"] {
+                assert!(entity.get(key).is_some(), "{example}: entity lacks '{key}'");
+            }
+        }
+        insta::assert_snapshot!(
+            format!("inspect_{}", snapshot_name(&example)),
+            format!(
+                "$ duet inspect {example}\n{}\n$ duet inspect {example} --json\n{}",
+                text.stdout, json.stdout
+            )
+        );
+    }
+}
+
+#[test]
+fn inspect_every_test_input() {
+    let inputs = recordings("tests/data");
+    assert!(
+        inputs.len() >= 20,
+        "a corpus of bad inputs, found {}",
+        inputs.len()
+    );
+    for input in inputs {
+        let run = duet(&["inspect", &input]);
+        assert!(
+            !run.stderr.contains("panicked"),
+            "{input} made duet panic:\n{}",
+            run.stderr
+        );
+        let name = Path::new(&input)
+            .file_name()
+            .map(|name| name.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        if name.starts_with("bad_") {
+            assert_eq!(
+                run.status, 1,
+                "{input} must be rejected with status 1:\n{}{}",
+                run.stdout, run.stderr
+            );
+            assert!(run.stderr.starts_with("error: "), "{input}: {}", run.stderr);
+            assert!(
+                run.stderr.contains(&input) || run.stderr.contains(input.trim_end_matches(".csv")),
+                "{input}: the error names the file: {}",
+                run.stderr
+            );
+        } else {
+            assert_eq!(run.status, 0, "{input} is valid:\n{}", run.stderr);
+        }
+        insta::assert_snapshot!(
+            format!("input_{}", snapshot_name(&input)),
+            format!(
+                "$ duet inspect {input}\nexit status {}\n--- stderr\n{}--- stdout\n{}",
+                run.status, run.stderr, run.stdout
+            )
+        );
+    }
+}
+
+#[test]
+fn command_line_options_override_the_manifest() {
+    let run = duet(&[
+        "inspect",
+        "examples/csv/pan_cover.csv",
+        "--json",
+        "--right-hand",
+        "left_hand",
+        "--left-hand",
+        "right_hand",
+        "--rate",
+        "30",
+        "--max-gap",
+        "0.1",
+    ]);
+    assert_eq!(run.status, 0, "{}", run.stderr);
+    let value: serde_json::Value = serde_json::from_str(&run.stdout).expect("json");
+    assert_eq!(value["hands"]["right"], "left_hand");
+    assert_eq!(value["rate_hz"], 30.0);
+    assert_eq!(value["rate_origin"], "requested");
+    // The cover's 0.2 s occlusion is now longer than the gap limit: it stays a gap.
+    let cover = value["entities"]
+        .as_array()
+        .expect("entities")
+        .iter()
+        .find(|e| e["name"] == "cover")
+        .expect("cover");
+    assert_eq!(cover["gaps"].as_array().expect("gaps").len(), 1);
+}
+
+#[test]
+fn a_missing_file_and_a_missing_manifest_are_errors() {
+    let run = duet(&["inspect", "examples/nope.csv"]);
+    assert_eq!(run.status, 1);
+    assert!(
+        run.stderr
+            .starts_with("error: examples/nope.csv: cannot read:"),
+        "{}",
+        run.stderr
+    );
+    let run = duet(&[
+        "inspect",
+        "examples/csv/pan_cover.csv",
+        "--scene",
+        "nope.toml",
+    ]);
+    assert_eq!(run.status, 1);
+    assert!(
+        run.stderr.starts_with("error: nope.toml: cannot read:"),
+        "{}",
+        run.stderr
+    );
+    let run = duet(&[
+        "inspect",
+        "examples/csv/pan_cover.csv",
+        "--right-hand",
+        "rihgt_hand",
+    ]);
+    assert_eq!(run.status, 1);
+    assert!(
+        run.stderr.contains("'rihgt_hand' is not an entity"),
+        "{}",
+        run.stderr
+    );
+    assert!(
+        run.stderr.contains("'right_hand'"),
+        "suggests the closest: {}",
+        run.stderr
+    );
+}
