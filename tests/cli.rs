@@ -6,7 +6,13 @@
 //!   stderr are a snapshot; inputs named `bad_*` must fail with status 1, and no input may
 //!   make the program panic.
 //!
+//! - `examples/demos/` is what `examples/demos/generate.sh` makes now, byte for byte.
+//! - `duet synth` and `duet score` work end to end and reject bad input.
+//!
 //! Paths are relative to the repository root so that snapshots read like a user's terminal.
+
+// A test that cannot run its command should stop right there.
+#![allow(clippy::expect_used)]
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -55,7 +61,8 @@ fn recordings(dir: &str) -> Vec<String> {
                 .to_string_lossy()
                 .into_owned();
             if path.is_dir() {
-                if path.join("3d_objects").is_dir() {
+                // A KIT take is a folder; under tests/data/kit every folder is one (some broken).
+                if path.join("3d_objects").is_dir() || folder.ends_with("kit") {
                     found.push(relative);
                 } else if path
                     .file_name()
@@ -233,5 +240,131 @@ fn a_missing_file_and_a_missing_manifest_are_errors() {
         run.stderr.contains("'right_hand'"),
         "suggests the closest: {}",
         run.stderr
+    );
+}
+
+/// The demonstrations shipped in `examples/demos/` are exactly what the generator makes today:
+/// every `synth` line of `generate.sh` is run into a scratch folder and compared byte for byte.
+#[test]
+fn shipped_demos_are_up_to_date() {
+    let script =
+        std::fs::read_to_string(root().join("examples/demos/generate.sh")).expect("generate.sh");
+    let scratch = std::env::temp_dir().join(format!("duet-demos-{}", std::process::id()));
+    std::fs::create_dir_all(&scratch).expect("scratch folder");
+    let mut checked = 0;
+    for line in script.lines().filter(|line| line.starts_with("synth ")) {
+        let mut args: Vec<String> = line.split_whitespace().skip(1).map(str::to_owned).collect();
+        let output = args.last().cloned().expect("-o OUT ends every line");
+        let at = args.len() - 1;
+        args[at] = scratch.join(&output).to_string_lossy().into_owned();
+        let mut command = vec!["synth".to_owned()];
+        command.extend(args);
+        let run = duet(&command.iter().map(String::as_str).collect::<Vec<_>>());
+        assert_eq!(run.status, 0, "{line}: {}", run.stderr);
+        let stem = output.split('.').next().expect("a stem");
+        for file in [
+            output.clone(),
+            format!("{stem}.scene.toml"),
+            format!("{stem}.truth.json"),
+        ] {
+            let shipped = std::fs::read(root().join("examples/demos").join(&file))
+                .expect("shipped demo file");
+            let fresh = std::fs::read(scratch.join(&file)).expect("regenerated file");
+            assert!(
+                shipped == fresh,
+                "examples/demos/{file} is stale: run examples/demos/generate.sh"
+            );
+        }
+        checked += 1;
+    }
+    let _ = std::fs::remove_dir_all(&scratch);
+    assert_eq!(checked, 11, "one demo per scenario");
+}
+
+#[test]
+fn synth_lists_writes_and_rejects() {
+    let list = duet(&["synth", "--list"]);
+    assert_eq!(list.status, 0);
+    for scenario in [
+        "cups",
+        "profiles",
+        "pan_cotransport",
+        "box_cotransport",
+        "pan_cover",
+        "assembly",
+        "pour",
+        "stir",
+        "handover",
+        "tray",
+        "wipe",
+    ] {
+        assert!(
+            list.stdout.lines().any(|line| line.starts_with(scenario)),
+            "--list lacks {scenario}"
+        );
+    }
+
+    let scratch = std::env::temp_dir().join(format!("duet-synth-{}", std::process::id()));
+    std::fs::create_dir_all(&scratch).expect("scratch folder");
+    let out = scratch.join("stir.motive.csv");
+    let run = duet(&[
+        "synth",
+        "stir",
+        "--seed",
+        "3",
+        "--noise",
+        "markerless",
+        "--rate",
+        "30",
+        "-o",
+        &out.to_string_lossy(),
+    ]);
+    assert_eq!(run.status, 0, "{}", run.stderr);
+    for file in ["stir.motive.csv", "stir.scene.toml", "stir.truth.json"] {
+        assert!(scratch.join(file).is_file(), "synth wrote {file}");
+    }
+    // What synth writes, inspect reads, with the hands the manifest names.
+    let inspect = duet(&["inspect", &out.to_string_lossy(), "--json"]);
+    assert_eq!(inspect.status, 0, "{}", inspect.stderr);
+    let value: serde_json::Value = serde_json::from_str(&inspect.stdout).expect("json");
+    assert_eq!(value["format"], "motive");
+    assert_eq!(value["rate_hz"], 30.0);
+    assert_eq!(value["hands"]["right"], "right_hand");
+    let truth = scratch.join("stir.truth.json");
+    let score = duet(&[
+        "score",
+        &truth.to_string_lossy(),
+        &truth.to_string_lossy(),
+        "--json",
+    ]);
+    assert_eq!(score.status, 0, "{}", score.stderr);
+    let value: serde_json::Value = serde_json::from_str(&score.stdout).expect("json");
+    assert_eq!(
+        value["frame_accuracy"], 1.0,
+        "a truth scores perfectly against itself"
+    );
+    assert_eq!(value["sequence_match"], true);
+    let _ = std::fs::remove_dir_all(&scratch);
+
+    let bad = duet(&["synth", "pan_covr", "-o", "x.csv"]);
+    assert_eq!(bad.status, 1);
+    assert!(
+        bad.stderr.contains("did you mean 'pan_cover'?"),
+        "{}",
+        bad.stderr
+    );
+    let bad = duet(&["synth", "pan_cover", "--rate", "0", "-o", "x.csv"]);
+    assert_eq!(bad.status, 1);
+    assert!(
+        bad.stderr.contains("--rate 0 is not allowed"),
+        "{}",
+        bad.stderr
+    );
+    let bad = duet(&["score", "nope.json", "examples/demos/cups.truth.json"]);
+    assert_eq!(bad.status, 1);
+    assert!(
+        bad.stderr.starts_with("error: nope.json: cannot read"),
+        "{}",
+        bad.stderr
     );
 }

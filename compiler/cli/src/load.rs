@@ -48,12 +48,21 @@ pub fn load(args: &RecordingArgs) -> Result<Loaded, ReadError> {
         options.frame_rate_hz = args.rate;
         duet_frontend::kit::read(&DiskFolder { root: path.clone() }, &options)?
     } else {
-        let bytes = MappedFile::open(path).map_err(|error| io_error(&display, &error))?;
-        let bytes = bytes.as_slice();
-        match detect_format(&display, &bytes[..bytes.len().min(512)], false) {
-            Format::Csv => duet_frontend::csv::read(&display, bytes, &options)?,
-            Format::Mcap => duet_frontend::mcap::read(&display, bytes, &options)?,
-            Format::Motive => duet_frontend::motive::read(&display, bytes, &options)?,
+        let head = read_head(path).map_err(|error| io_error(&display, &error))?;
+        match detect_format(&display, &head, false) {
+            // Streamed: memory holds the samples, not the text.
+            Format::Csv => {
+                let file = fs::File::open(path).map_err(|error| io_error(&display, &error))?;
+                duet_frontend::csv::read(&display, file, &options)?
+            }
+            Format::Mcap => {
+                let bytes = MappedFile::open(path).map_err(|error| io_error(&display, &error))?;
+                duet_frontend::mcap::read(&display, bytes.as_slice(), &options)?
+            }
+            Format::Motive => {
+                let bytes = MappedFile::open(path).map_err(|error| io_error(&display, &error))?;
+                duet_frontend::motive::read(&display, bytes.as_slice(), &options)?
+            }
             Format::Kit => unreachable_format(&display)?,
         }
     };
@@ -116,6 +125,14 @@ fn unreachable_format(display: &str) -> Result<Recording, ReadError> {
         ReadError::new(display, Place::File, "a KIT take is a folder, not a file")
             .expected("the take folder that holds 3d_objects/"),
     )
+}
+
+/// The first bytes of a file, enough to tell its format.
+fn read_head(path: &Path) -> std::io::Result<Vec<u8>> {
+    use std::io::Read as _;
+    let mut head = Vec::with_capacity(512);
+    fs::File::open(path)?.take(512).read_to_end(&mut head)?;
+    Ok(head)
 }
 
 fn check_positive(display: &str, what: &str, value: Option<f64>) -> Result<(), ReadError> {

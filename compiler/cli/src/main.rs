@@ -6,6 +6,8 @@
 
 mod inspect;
 mod load;
+mod score;
+mod synth;
 
 use std::process::ExitCode;
 
@@ -25,6 +27,18 @@ enum Command {
     Inspect {
         #[command(flatten)]
         recording: RecordingArgs,
+        /// Print JSON instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Generate a synthetic demonstration with its scene manifest and ground truth.
+    Synth(synth::SynthArgs),
+    /// Score a predicted timeline against a truth file.
+    Score {
+        /// The prediction: units (and optionally events or primitives) in the truth schema.
+        prediction: std::path::PathBuf,
+        /// The truth file (`<stem>.truth.json`).
+        truth: std::path::PathBuf,
         /// Print JSON instead of text.
         #[arg(long)]
         json: bool,
@@ -68,6 +82,12 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Inspect { recording, json } => inspect::run(recording, *json),
+        Command::Synth(args) => return synth::exit(synth::run(args)),
+        Command::Score {
+            prediction,
+            truth,
+            json,
+        } => return synth::exit(score::run(prediction, truth, *json)),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -3,6 +3,9 @@
 //!
 //! `cargo bench -p duet-frontend --bench read_csv`
 
+// A benchmark whose input is invalid has nothing to measure.
+#![allow(clippy::expect_used)]
+
 use std::fmt::Write as _;
 use std::hint::black_box;
 

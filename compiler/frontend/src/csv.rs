@@ -24,20 +24,29 @@ pub const COLUMNS: [&str; 9] = ["time", "entity", "x", "y", "z", "qx", "qy", "qz
 /// usually means the columns are not what the header says.
 const QUATERNION_NORM_TOLERANCE: f64 = 0.01;
 
-/// Reads canonical CSV bytes into a recording.
-pub fn read(file: &str, bytes: &[u8], options: &ReadOptions) -> Result<Recording, ReadError> {
+/// Reads canonical CSV into a recording. `input` is streamed (a `&[u8]` or an open file), so
+/// memory holds the samples, never the text.
+pub fn read(
+    file: &str,
+    input: impl std::io::Read,
+    options: &ReadOptions,
+) -> Result<Recording, ReadError> {
     let scale = options.length_unit.map_or(1.0, |unit| unit.metres());
     let mut reader = csv::ReaderBuilder::new()
         .comment(Some(b'#'))
         .has_headers(true)
         .flexible(true)
-        .from_reader(bytes);
+        .buffer_capacity(1 << 16)
+        .from_reader(LineIndex::new(input));
 
-    let header = reader
-        .byte_headers()
-        .map_err(|error| csv_error(file, &error))?
-        .clone();
-    let header_line = header.position().map_or(1, csv::Position::line);
+    let header = match reader.byte_headers() {
+        Ok(header) => header.clone(),
+        Err(error) => return Err(csv_error(file, reader.get_ref(), &error)),
+    };
+    // The reader now stands just past the header's line end.
+    let header_line = reader
+        .get_ref()
+        .line_at(reader.position().byte().saturating_sub(1));
     let columns = column_order(file, &header, header_line)?;
 
     let mut builder = RecordingBuilder::new();
@@ -54,9 +63,11 @@ pub fn read(file: &str, bytes: &[u8], options: &ReadOptions) -> Result<Recording
         match reader.read_byte_record(&mut record) {
             Ok(true) => {}
             Ok(false) => break,
-            Err(error) => return Err(csv_error(file, &error)),
+            Err(error) => return Err(csv_error(file, reader.get_ref(), &error)),
         }
-        let line = record.position().map_or(0, csv::Position::line);
+        let line = reader
+            .get_ref()
+            .line_at(record.position().map_or(0, csv::Position::byte));
         if record.len() < COLUMNS.len() && record.iter().any(|field| field.contains(&b'\n')) {
             return Err(ReadError::new(
                 file,
@@ -165,6 +176,40 @@ pub fn read(file: &str, bytes: &[u8], options: &ReadOptions) -> Result<Recording
         })
 }
 
+/// Passes bytes through to the CSV parser and remembers where each line starts, because the
+/// csv crate's own line numbers skip blank and comment lines.
+struct LineIndex<R> {
+    inner: R,
+    consumed: u64,
+    line_starts: Vec<u64>,
+}
+
+impl<R> LineIndex<R> {
+    fn new(inner: R) -> Self {
+        LineIndex {
+            inner,
+            consumed: 0,
+            line_starts: Vec::new(),
+        }
+    }
+
+    /// The 1-based line holding byte `offset`.
+    fn line_at(&self, offset: u64) -> u64 {
+        self.line_starts.partition_point(|&start| start <= offset) as u64 + 1
+    }
+}
+
+impl<R: std::io::Read> std::io::Read for LineIndex<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let read = self.inner.read(buf)?;
+        let base = self.consumed;
+        self.line_starts
+            .extend(memchr::memchr_iter(b'\n', &buf[..read]).map(|at| base + at as u64 + 1));
+        self.consumed += read as u64;
+        Ok(read)
+    }
+}
+
 /// Index of each canonical column in the file's header.
 fn column_order(file: &str, header: &csv::ByteRecord, line: u64) -> Result<[usize; 9], ReadError> {
     let expected = || format!("the header {}", COLUMNS.join(","));
@@ -237,12 +282,15 @@ fn quantity(column: usize) -> &'static str {
     }
 }
 
-fn csv_error(file: &str, error: &csv::Error) -> ReadError {
-    let place = error
-        .position()
-        .map_or(Place::File, |position| Place::Line(position.line()));
+// `csv::ErrorKind` is non-exhaustive: kinds added later still get a message.
+#[allow(clippy::wildcard_enum_match_arm)]
+fn csv_error<R>(file: &str, lines: &LineIndex<R>, error: &csv::Error) -> ReadError {
+    let place = error.position().map_or(Place::File, |position| {
+        Place::Line(lines.line_at(position.byte()))
+    });
     let message = match error.kind() {
         csv::ErrorKind::Utf8 { .. } => "the row is not valid UTF-8".to_owned(),
+        csv::ErrorKind::Io(error) => format!("cannot read: {error}"),
         csv::ErrorKind::UnequalLengths {
             expected_len, len, ..
         } => {

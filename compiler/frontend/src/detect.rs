@@ -25,9 +25,16 @@ pub fn detect_format(name: &str, head: &[u8], is_folder: bool) -> Format {
     if head.starts_with(MCAP_MAGIC) || name.to_ascii_lowercase().ends_with(".mcap") {
         return Format::Mcap;
     }
-    // Motive exports open with their key,value metadata line.
     let text = head.strip_prefix(b"\xef\xbb\xbf").unwrap_or(head);
-    if text.starts_with(b"Format Version,") || name.to_ascii_lowercase().ends_with(".motive.csv") {
+    // Motive exports open with their key,value metadata line; one without it still has the
+    // `Type,` row and the `Frame,Time (Seconds)` header.
+    let motive_rows = text.starts_with(b"Type,")
+        || memchr::memmem::find(text, b"\nType,").is_some()
+        || memchr::memmem::find(text, b"Frame,Time (Seconds)").is_some();
+    if text.starts_with(b"Format Version,")
+        || motive_rows
+        || name.to_ascii_lowercase().ends_with(".motive.csv")
+    {
         return Format::Motive;
     }
     Format::Csv

@@ -3,7 +3,8 @@
 //! Every frontend lowers into a [`Recording`]: the entities of a demonstration (hands and
 //! objects) and, for each, its timestamped 6D poses in metres and seconds, in one fixed frame,
 //! with t = 0 at the first sample. The conditioning pass turns it into a [`SampledRecording`]:
-//! every entity on one uniform clock, with gaps kept as gaps.
+//! every entity on one uniform clock, with gaps kept as gaps. The interaction analysis turns
+//! that into [`SceneGraphs`]: per-frame scene graphs of each hand, run-length compressed.
 //!
 //! Architecture invariant: this crate does no IO (clippy's `disallowed-methods` in this crate's
 //! `clippy.toml` enforces it). It holds data, the rules the data obeys ([`validate`]) and
@@ -11,6 +12,7 @@
 
 pub mod recording;
 pub mod sampled;
+pub mod scene;
 pub mod validate;
 
 pub use recording::{
@@ -19,5 +21,9 @@ pub use recording::{
 };
 pub use sampled::{
     Clock, ConditioningReport, EntityConditioning, Gap, RateOrigin, SampledRecording, SampledTrack,
+};
+pub use scene::{
+    Edge, HandGraph, Interaction, InteractionKind, Node, PairSeries, Relation, SceneGraphs,
+    SceneRun, Side, Unity, UnityId,
 };
 pub use validate::{ValidationError, validate_recording, validate_sampled};

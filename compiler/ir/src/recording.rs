@@ -346,8 +346,10 @@ impl RecordingBuilder {
             }
             if conflicts_here > 0 {
                 warnings.push(Warning::new(format!(
-                    "entity '{}': {} samples shared a timestamp with a different pose; kept the one nearest the track",
-                    names[index], conflicts_here
+                    "entity '{}': {} {} a timestamp with a different pose; kept the one nearest the track",
+                    names[index],
+                    conflicts_here,
+                    if conflicts_here == 1 { "sample shared" } else { "samples shared" }
                 )));
             }
             tracks.push(track);

@@ -103,7 +103,7 @@ impl RateOrigin {
     /// The word used in outputs.
     pub fn as_str(self) -> &'static str {
         match self {
-            RateOrigin::Declared => "declared by the file",
+            RateOrigin::Declared => "the frame rate of the recording",
             RateOrigin::Estimated => "estimated from the samples",
             RateOrigin::Requested => "requested",
         }

@@ -4,5 +4,7 @@
 //! `clippy.toml` forbids it). Each pass's output can be checked with `duet_ir::validate_*`.
 
 pub mod condition;
+pub mod interactions;
 
 pub use condition::{ConditioningParams, condition};
+pub use interactions::{AnalysisParams, detect_interactions};

@@ -1,0 +1,310 @@
+//! Measures Duet's analysis against the exact ground truth of synthetic demonstrations.
+//!
+//! A [`Case`] names one demonstration (scenario, noise, rate, mirroring, seed). [`run_case`]
+//! generates it with `duet-synth`, conditions it and detects its interactions exactly as the
+//! compiler does, and scores the scene graphs against the truth ([`SceneScore`]). The book's
+//! accuracy tables and the accuracy tests (`tests/accuracy.rs`) are both made from here, so
+//! the figures printed and the bars enforced cannot drift apart.
+
+use duet_ir::{InteractionKind, Node, SampledRecording, SceneGraphs, Side};
+use duet_passes::{AnalysisParams, ConditioningParams, condition, detect_interactions};
+use duet_synth::truth::{Side as TruthSide, Truth};
+use duet_synth::{Demo, Noise, Params};
+
+/// Truth transitions are fuzzy by this much either way (s): frames this close to one are not
+/// scored.
+pub const TRANSITION_MARGIN_S: f64 = 0.25;
+
+/// A placement is found when an object–object interaction of the right pair starts this close
+/// to the truth's `place` event (s).
+pub const PLACEMENT_TOLERANCE_S: f64 = 0.5;
+
+/// One synthetic demonstration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Case {
+    /// Scenario name.
+    pub scenario: &'static str,
+    /// Noise profile.
+    pub noise: Noise,
+    /// Frame rate (Hz).
+    pub rate_hz: f64,
+    /// Hands swapped.
+    pub mirror: bool,
+    /// Seed.
+    pub seed: u64,
+}
+
+impl Case {
+    /// The generator's parameters.
+    pub fn params(&self) -> Params {
+        Params {
+            scenario: self.scenario.into(),
+            seed: self.seed,
+            noise: self.noise,
+            rate_hz: self.rate_hz,
+            mirror: self.mirror,
+            bench: None,
+        }
+    }
+
+    /// A short label.
+    pub fn label(&self) -> String {
+        format!(
+            "{}{} {} {} Hz seed {}",
+            self.scenario,
+            if self.mirror { " (mirrored)" } else { "" },
+            self.noise.as_str(),
+            self.rate_hz,
+            self.seed
+        )
+    }
+}
+
+/// Every scenario × noise (mocap, markerless) × rate (30, 60, 120 Hz) × mirroring, for `seeds`.
+pub fn sweep(seeds: &[u64]) -> Vec<Case> {
+    let mut cases = Vec::new();
+    for info in &duet_synth::scenarios::SCENARIOS {
+        for noise in [Noise::Mocap, Noise::Markerless] {
+            for rate_hz in [30.0, 60.0, 120.0] {
+                for mirror in [false, true] {
+                    for &seed in seeds {
+                        cases.push(Case {
+                            scenario: info.name,
+                            noise,
+                            rate_hz,
+                            mirror,
+                            seed,
+                        });
+                    }
+                }
+            }
+        }
+    }
+    cases
+}
+
+/// How well the scene graphs of one demonstration match its truth.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct SceneScore {
+    /// Hand-frames scored (two per frame away from truth transitions).
+    pub hand_frames: usize,
+    /// Of those, the ones whose HO (object, unity, or none) is right.
+    pub hand_frames_correct: usize,
+    /// Truth placements onto a tracked object.
+    pub placements: usize,
+    /// Of those, the ones found as an object–object interaction.
+    pub placements_found: usize,
+    /// Object–object interactions that match no placement.
+    pub spurious_placements: usize,
+}
+
+impl SceneScore {
+    /// Fraction of hand-frames right.
+    pub fn ho_accuracy(&self) -> f64 {
+        ratio(self.hand_frames_correct, self.hand_frames)
+    }
+
+    /// Fraction of placements found.
+    pub fn placement_recall(&self) -> f64 {
+        ratio(self.placements_found, self.placements)
+    }
+
+    /// Adds another score's counts.
+    pub fn add(&mut self, other: &SceneScore) {
+        self.hand_frames += other.hand_frames;
+        self.hand_frames_correct += other.hand_frames_correct;
+        self.placements += other.placements;
+        self.placements_found += other.placements_found;
+        self.spurious_placements += other.spurious_placements;
+    }
+}
+
+fn ratio(part: usize, whole: usize) -> f64 {
+    if whole == 0 {
+        1.0
+    } else {
+        part as f64 / whole as f64
+    }
+}
+
+/// A demonstration, analysed.
+pub struct Analysed {
+    /// The generated demonstration (truth included).
+    pub demo: Demo,
+    /// Its conditioned recording.
+    pub sampled: SampledRecording,
+    /// Its scene graphs.
+    pub graphs: SceneGraphs,
+}
+
+/// Generates, conditions and analyses one case.
+pub fn run_case(case: &Case, params: &AnalysisParams) -> Result<Analysed, String> {
+    let demo = duet_synth::generate(&case.params())
+        .map_err(|error| format!("{}: {error}", case.label()))?;
+    let recording = demo.recording();
+    let sampled = condition(&recording, &ConditioningParams::default());
+    let graphs = detect_interactions(&sampled, params);
+    Ok(Analysed {
+        demo,
+        sampled,
+        graphs,
+    })
+}
+
+/// The name the truth uses for what a hand manipulates: an object, or a unity's members joined
+/// by `+` in alphabetical order.
+pub fn node_name(node: Node, graphs: &SceneGraphs, sampled: &SampledRecording) -> String {
+    match node {
+        Node::Object(id) => sampled.entities[id.index()].name.clone(),
+        Node::Unity(unity) => {
+            let mut names: Vec<&str> = graphs.unities[unity.0 as usize]
+                .members
+                .iter()
+                .map(|id| sampled.entities[id.index()].name.as_str())
+                .collect();
+            names.sort_unstable();
+            names.join("+")
+        }
+        Node::Hand(side) => side.as_str().to_owned(),
+    }
+}
+
+/// What `side` manipulates at frame `k` according to the graphs.
+pub fn predicted_object(
+    graphs: &SceneGraphs,
+    sampled: &SampledRecording,
+    side: Side,
+    k: usize,
+) -> Option<String> {
+    let run = graphs.run_at(k)?;
+    let graph = run.graph(side);
+    graph
+        .edges(Node::Hand(side))
+        .find(|(_, _, edge)| edge.relation.is_hand_object())
+        .map(|(_, to, _)| node_name(to, graphs, sampled))
+}
+
+/// What `side` manipulates at time `t` according to the truth.
+pub fn truth_object(truth: &Truth, side: TruthSide, t: f64) -> Option<String> {
+    let unit = truth
+        .units
+        .iter()
+        .find(|unit| unit.start <= t && t < unit.end)
+        .or(truth.units.last())?;
+    match side {
+        TruthSide::Right => unit.right.clone(),
+        TruthSide::Left => unit.left.clone(),
+    }
+}
+
+/// Scores one analysed demonstration.
+pub fn score_scene(analysed: &Analysed) -> SceneScore {
+    let Analysed {
+        demo,
+        sampled,
+        graphs,
+    } = analysed;
+    let truth = demo.truth();
+    let mut score = SceneScore::default();
+    for (side, truth_side) in [
+        (Side::Right, TruthSide::Right),
+        (Side::Left, TruthSide::Left),
+    ] {
+        let changes: Vec<f64> = truth
+            .units
+            .windows(2)
+            .filter(|pair| side_object(&pair[0], truth_side) != side_object(&pair[1], truth_side))
+            .map(|pair| pair[1].start)
+            .collect();
+        for k in 0..sampled.clock.frames {
+            let t = sampled.clock.time(k);
+            if changes
+                .iter()
+                .any(|change| (t - change).abs() <= TRANSITION_MARGIN_S)
+            {
+                continue;
+            }
+            score.hand_frames += 1;
+            if predicted_object(graphs, sampled, side, k) == truth_object(truth, truth_side, t) {
+                score.hand_frames_correct += 1;
+            }
+        }
+    }
+
+    let rests: Vec<(String, String, f64)> = graphs
+        .interactions
+        .iter()
+        .filter_map(|interaction| match interaction.kind {
+            InteractionKind::ObjectObject {
+                object, background, ..
+            } => Some((
+                node_name(object, graphs, sampled),
+                sampled.entities[background.index()].name.clone(),
+                sampled.clock.time(interaction.start),
+            )),
+            InteractionKind::HandObject { .. } => None,
+        })
+        .collect();
+    let tracked = |name: &str| sampled.entities.iter().any(|entity| entity.name == name);
+    let placements: Vec<(&str, &str, f64)> = truth
+        .events
+        .iter()
+        .filter(|event| event.kind == "place")
+        .filter_map(|event| {
+            event
+                .on
+                .as_deref()
+                .filter(|on| tracked(on))
+                .map(|on| (event.object.as_str(), on, event.time))
+        })
+        .collect();
+    let matches = |rest: &(String, String, f64), place: &(&str, &str, f64)| {
+        rest.0.split('+').any(|member| member == place.0)
+            && rest.1 == place.1
+            && (rest.2 - place.2).abs() <= PLACEMENT_TOLERANCE_S
+    };
+    // Object–object interactions of the truth (approach … leave, pour, stir, assemble): an OO
+    // edge over one of them is right even though it is not a placement.
+    let mut contacts: Vec<(&str, &str, f64, f64)> = Vec::new();
+    for event in &truth.events {
+        let Some(on) = event.on.as_deref() else {
+            continue;
+        };
+        if event.kind == "approach" {
+            let end = truth
+                .events
+                .iter()
+                .filter(|later| later.time >= event.time && later.object == event.object)
+                .find(|later| later.kind == "leave" || later.kind == "release")
+                .map_or(f64::INFINITY, |later| later.time);
+            contacts.push((event.object.as_str(), on, event.time, end));
+        }
+    }
+    let during_contact = |rest: &(String, String, f64)| {
+        contacts.iter().any(|&(object, on, from, to)| {
+            rest.0.split('+').any(|member| member == object)
+                && rest.1 == on
+                && rest.2 >= from - PLACEMENT_TOLERANCE_S
+                && rest.2 <= to
+        })
+    };
+    score.placements = placements.len();
+    score.placements_found = placements
+        .iter()
+        .filter(|place| rests.iter().any(|rest| matches(rest, place)))
+        .count();
+    score.spurious_placements = rests
+        .iter()
+        .filter(|rest| {
+            !placements.iter().any(|place| matches(rest, place)) && !during_contact(rest)
+        })
+        .count();
+    score
+}
+
+fn side_object(unit: &duet_synth::truth::Unit, side: TruthSide) -> Option<&str> {
+    match side {
+        TruthSide::Right => unit.right.as_deref(),
+        TruthSide::Left => unit.left.as_deref(),
+    }
+}

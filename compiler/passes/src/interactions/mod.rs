@@ -1,0 +1,782 @@
+//! Interaction detection: from a [`SampledRecording`] to the per-frame scene graphs of each
+//! hand ([`SceneGraphs`]), the paper's section II-A.
+//!
+//! For every hand h and object o close enough to interact:
+//!
+//! 1. **Motion coupling.** Over a window centred on each frame, the mutual information between
+//!    the hand's and the object's positions under the additive model X_o = X_h + N:
+//!    I = H(X_o) − H(X_o − X_h), Gaussian entropies with a noise floor. It is high only when
+//!    the object moves *and* keeps its place in the hand's frame; a still object, or one moved
+//!    by the other hand, gives none ([`window::additive_mutual_information`]).
+//! 2. **Seeds.** Coupling above the threshold for `confirm_s` seeds a grasp. So does a reach
+//!    that ends resting at an object for `dwell_s` (a hand that holds a cup still for the other
+//!    hand to stir in it never moves it).
+//! 3. **Extent.** A seed grows backwards and forwards while the object keeps its place in the
+//!    hand's frame (within `hold_tolerance_m`), across occlusions up to `max_occlusion_s`: the
+//!    grasp starts when the hand arrives, before the lift, and ends when the hand leaves.
+//! 4. **Unities.** Objects one hand moves at once that also keep their places relative to each
+//!    other are one unity (their co-information with the hand is positive).
+//! 5. **Rest.** A manipulated object rests on a background object from the frame after which
+//!    the distance between their centres stays steady (its entropy drops) for `rest_window_s`,
+//!    within `object_object_distance_m`. An object carried past another is not steady.
+//! 6. **Holds.** Within a grasp, stretches where the object is at rest are holds.
+
+mod params;
+pub mod signals;
+pub mod window;
+
+use duet_ir::{
+    EntityId, Interaction, InteractionKind, Node, PairSeries, Pose, Role, SampledRecording,
+    SceneGraphs, Side, Unity, UnityId,
+};
+use nalgebra::{Translation3, UnitQuaternion, Vector3};
+
+pub use params::AnalysisParams;
+use signals::{
+    EntitySignals, entity_signals, median_of, noise_estimate, relative_positions, running_median,
+};
+use window::{PrefixMoments, additive_mutual_information};
+
+/// Finds the interactions of both hands and builds their scene graphs.
+pub fn detect_interactions(sampled: &SampledRecording, params: &AnalysisParams) -> SceneGraphs {
+    let rate = sampled.clock.rate_hz;
+    let frames = sampled.clock.frames;
+    let timing = Timing::new(params, rate);
+    let signals = entity_signals(sampled, timing.median | 1);
+    let hands = [
+        sampled_role(sampled, Role::RightHand),
+        sampled_role(sampled, Role::LeftHand),
+    ];
+    let objects: Vec<EntityId> = sampled
+        .entities
+        .iter()
+        .enumerate()
+        .filter(|(_, entity)| entity.role == Role::Object)
+        .map(|(index, _)| EntityId(index as u32))
+        .collect();
+
+    let mut series = Vec::new();
+    let mut candidates: Vec<Candidate> = Vec::new();
+    for side in Side::BOTH {
+        let Some(hand) = hands[side as usize] else {
+            continue;
+        };
+        for &object in &objects {
+            let pair = analyse_pair(
+                &signals[hand.index()],
+                &signals[object.index()],
+                params,
+                &timing,
+                rate,
+            );
+            let Some(pair) = pair else { continue };
+            for (start, end) in &pair.intervals {
+                candidates.push(Candidate {
+                    side,
+                    object,
+                    start: *start,
+                    end: *end,
+                    peak_mi: pair.peak_mi(*start, *end),
+                });
+            }
+            series.push(PairSeries {
+                hand: side,
+                object,
+                mi_bits: pair.mi,
+                distance_m: pair.distance,
+            });
+        }
+    }
+
+    let mut unities: Vec<Unity> = Vec::new();
+    let mut interactions = Vec::new();
+    for side in Side::BOTH {
+        let Some(hand) = hands[side as usize] else {
+            continue;
+        };
+        let mine: Vec<&Candidate> = candidates
+            .iter()
+            .filter(|candidate| candidate.side == side)
+            .collect();
+        let assigned = assign_per_frame(&mine, &signals, params, frames, &mut unities);
+        for (node, start, end) in runs_of(&assigned) {
+            if end - start < timing.min_interaction {
+                continue;
+            }
+            let members = members_of(node, &unities);
+            interactions.push(hand_object(
+                side,
+                hand,
+                node,
+                &members,
+                start,
+                end,
+                &signals,
+                &candidates,
+                params,
+                &timing,
+                rate,
+            ));
+            interactions.extend(rests_on(
+                side, node, &members, start, end, &signals, &objects, params, &timing,
+            ));
+        }
+    }
+    interactions.sort_by(|a, b| a.start.cmp(&b.start).then(a.kind.cmp(&b.kind)));
+    let runs = SceneGraphs::build_runs(frames, &interactions);
+    SceneGraphs {
+        rate_hz: rate,
+        frames,
+        hands,
+        unities,
+        interactions,
+        runs,
+        series,
+    }
+}
+
+fn sampled_role(sampled: &SampledRecording, role: Role) -> Option<EntityId> {
+    sampled
+        .entities
+        .iter()
+        .position(|entity| entity.role == role)
+        .map(|index| EntityId(index as u32))
+}
+
+/// Parameters converted to frames at this clock's rate.
+struct Timing {
+    half_window: usize,
+    median: usize,
+    confirm: usize,
+    max_occlusion: usize,
+    dwell: usize,
+    reach: usize,
+    rest_window: usize,
+    min_interaction: usize,
+    speed_half: usize,
+}
+
+impl Timing {
+    /// The noise left after the running median, from the raw noise: the median of m samples
+    /// has about 1.25 σ / √m spread for Gaussian noise.
+    fn filtered_noise(&self, raw_noise_m: f64) -> f64 {
+        1.25 * raw_noise_m / ((self.median | 1) as f64).sqrt()
+    }
+
+    /// The speed below which a body with this raw noise is at rest: the parameter plus twice
+    /// the speed that the filtered noise alone shows over the speed's span.
+    fn rest_speed(&self, params: &AnalysisParams, raw_noise_m: f64, rate: f64) -> f64 {
+        let span_s = (2 * self.speed_half) as f64 / rate;
+        params.rest_speed_m_per_s + 2.0 * 6f64.sqrt() * self.filtered_noise(raw_noise_m) / span_s
+    }
+}
+
+impl Timing {
+    fn new(params: &AnalysisParams, rate: f64) -> Self {
+        let frames = |seconds| AnalysisParams::frames(seconds, rate);
+        Timing {
+            half_window: (frames(params.window_s) / 2).max(1),
+            median: frames(params.median_s),
+            confirm: frames(params.confirm_s),
+            max_occlusion: frames(params.max_occlusion_s),
+            dwell: frames(params.dwell_s),
+            reach: frames(1.0),
+            rest_window: frames(params.rest_window_s),
+            min_interaction: frames(params.min_interaction_s),
+            speed_half: (frames(params.window_s) / 4).max(1),
+        }
+    }
+}
+
+/// One hand–object pair's evidence and grasp intervals.
+struct PairAnalysis {
+    mi: Vec<f32>,
+    distance: Vec<f32>,
+    intervals: Vec<(usize, usize)>,
+}
+
+impl PairAnalysis {
+    fn peak_mi(&self, start: usize, end: usize) -> f64 {
+        self.mi[start..end]
+            .iter()
+            .copied()
+            .filter(|mi| mi.is_finite())
+            .fold(0.0f32, f32::max)
+            .into()
+    }
+}
+
+/// A grasp interval of one pair, before per-frame resolution.
+#[derive(Debug, Clone, Copy)]
+struct Candidate {
+    side: Side,
+    object: EntityId,
+    start: usize,
+    end: usize,
+    peak_mi: f64,
+}
+
+fn analyse_pair(
+    hand: &EntitySignals,
+    object: &EntitySignals,
+    params: &AnalysisParams,
+    timing: &Timing,
+    rate: f64,
+) -> Option<PairAnalysis> {
+    let frames = hand.len();
+    let distance: Vec<f32> = hand
+        .position
+        .iter()
+        .zip(&object.position)
+        .map(|(h, o)| match (h, o) {
+            (Some(h), Some(o)) => (o - h).norm() as f32,
+            _ => f32::NAN,
+        })
+        .collect();
+    let near = |k: usize| f64::from(distance[k]) <= params.hand_object_distance_m;
+    // Pairs that are never close are not evaluated at all.
+    if !(0..frames).any(near) {
+        return None;
+    }
+    // The relative position mixes both positions' noise with the hand's rotation noise times
+    // the lever arm; it gets its own running median, and the thresholds widen with the noise
+    // measured on it, so one set of parameters serves mocap and markerless data alike.
+    let raw_relative = relative_positions(hand, object);
+    let relative = running_median(&raw_relative, timing.median | 1);
+    let noise = timing.filtered_noise(
+        noise_estimate(&raw_relative, &relative).max(hand.noise_m.hypot(object.noise_m)),
+    );
+    let floor = params.noise_floor_m.max(noise);
+    let tolerance = params.hold_tolerance_m + 3.0 * noise;
+    let both: Vec<Option<Vector3<f64>>> = object
+        .position
+        .iter()
+        .zip(&relative)
+        .map(|(o, r)| if r.is_some() { *o } else { None })
+        .collect();
+    let object_moments = PrefixMoments::new(both.iter().copied());
+    let relative_moments = PrefixMoments::new(relative.iter().copied());
+    let minimum = (timing.half_window as u32).max(3);
+    let mi: Vec<f32> = (0..frames)
+        .map(|k| {
+            if !near(k) {
+                return f32::NAN;
+            }
+            let (from, to) = (
+                k.saturating_sub(timing.half_window),
+                k + timing.half_window + 1,
+            );
+            let o = object_moments.window(from, to);
+            if o.count < minimum {
+                return f32::NAN;
+            }
+            let r = relative_moments.window(from, to);
+            additive_mutual_information(&o.covariance, &r.covariance, floor) as f32
+        })
+        .collect();
+
+    let mut seeds = runs_where(
+        frames,
+        |k| mi[k].is_finite() && f64::from(mi[k]) >= params.mi_threshold_bits,
+        timing.confirm,
+    );
+    seeds.extend(dwell_seeds(hand, object, &distance, params, timing, rate));
+    seeds.sort_unstable();
+    let mut intervals: Vec<(usize, usize)> = Vec::new();
+    for (start, end) in seeds {
+        if intervals
+            .last()
+            .is_some_and(|&(_, last_end)| start < last_end)
+        {
+            continue;
+        }
+        let Some(reference) = median_of(&relative[start..end]) else {
+            continue;
+        };
+        // A window centred on a frame sees motion up to half a window away, so a seed overlaps
+        // the approach and the retreat; the grasp is what stays consistent with the seed's
+        // relative pose, grown from the seed's most typical frame.
+        let Some(core) = (start..end)
+            .filter_map(|k| relative[k].map(|r| (k, (r - reference).norm())))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(k, _)| k)
+        else {
+            continue;
+        };
+        let grown = grow(
+            &relative,
+            reference,
+            core,
+            core + 1,
+            tolerance,
+            timing.max_occlusion,
+        );
+        match intervals.last_mut() {
+            Some(last) if grown.0 <= last.1 => last.1 = last.1.max(grown.1),
+            _ => intervals.push(grown),
+        }
+    }
+    Some(PairAnalysis {
+        mi,
+        distance,
+        intervals,
+    })
+}
+
+/// Runs of frames where `test` holds, at least `min_len` long.
+fn runs_where(frames: usize, test: impl Fn(usize) -> bool, min_len: usize) -> Vec<(usize, usize)> {
+    let mut runs = Vec::new();
+    let mut start = None;
+    for k in 0..=frames {
+        let inside = k < frames && test(k);
+        match (inside, start) {
+            (true, None) => start = Some(k),
+            (false, Some(from)) => {
+                if k - from >= min_len {
+                    runs.push((from, k));
+                }
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    runs
+}
+
+/// Frames where the hand, after a reach, rests within contact distance of the object.
+fn dwell_seeds(
+    hand: &EntitySignals,
+    object: &EntitySignals,
+    distance: &[f32],
+    params: &AnalysisParams,
+    timing: &Timing,
+    rate: f64,
+) -> Vec<(usize, usize)> {
+    let hand_rest = timing.rest_speed(params, hand.noise_m, rate);
+    let object_rest = timing.rest_speed(params, object.noise_m, rate);
+    // Both at rest: a hand waiting beside an object that is being moved (a spoon stirring in
+    // the cup it holds) does not hold that object.
+    let resting = |k: usize| {
+        f64::from(distance[k]) <= params.contact_distance_m
+            && hand
+                .speed(k, timing.speed_half, rate)
+                .is_some_and(|speed| speed <= hand_rest)
+            && object
+                .speed(k, timing.speed_half, rate)
+                .is_some_and(|speed| speed <= object_rest)
+    };
+    runs_where(hand.len(), resting, timing.dwell)
+        .into_iter()
+        .filter(|&(start, _)| {
+            // A reach towards the object ends here: in the second before, the hand moved and
+            // came at least `reach_m` closer to it. (A retreat that stops near an object does
+            // not, and neither does an object brought to a resting hand.)
+            let before = start.saturating_sub(timing.reach);
+            let travelled = hand.position[before]
+                .zip(hand.position[start])
+                .map_or(0.0, |(a, b)| (b - a).norm());
+            travelled >= params.reach_m
+                && f64::from(distance[before]) - f64::from(distance[start]) >= params.reach_m
+        })
+        .collect()
+}
+
+/// Grows `start..end` while the relative position stays within `tolerance` of `reference`,
+/// bridging up to `max_gap` unobserved frames.
+fn grow(
+    relative: &[Option<Vector3<f64>>],
+    reference: Vector3<f64>,
+    start: usize,
+    end: usize,
+    tolerance: f64,
+    max_gap: usize,
+) -> (usize, usize) {
+    let consistent = |k: usize| relative[k].map(|r| (r - reference).norm() <= tolerance);
+    let mut from = start;
+    let mut gap = 0;
+    let mut k = start;
+    while k > 0 {
+        k -= 1;
+        match consistent(k) {
+            Some(true) => {
+                from = k;
+                gap = 0;
+            }
+            Some(false) => break,
+            None => {
+                gap += 1;
+                if gap > max_gap {
+                    break;
+                }
+            }
+        }
+    }
+    let mut to = end;
+    gap = 0;
+    for k in end..relative.len() {
+        match consistent(k) {
+            Some(true) => {
+                to = k + 1;
+                gap = 0;
+            }
+            Some(false) => break,
+            None => {
+                gap += 1;
+                if gap > max_gap {
+                    break;
+                }
+            }
+        }
+    }
+    (from, to)
+}
+
+/// What each frame's hand manipulates: the candidate with the highest peak MI, joined into a
+/// unity with the other candidates that move rigidly with it.
+fn assign_per_frame(
+    candidates: &[&Candidate],
+    signals: &[EntitySignals],
+    params: &AnalysisParams,
+    frames: usize,
+    unities: &mut Vec<Unity>,
+) -> Vec<Option<Node>> {
+    let mut assigned = vec![None; frames];
+    // Frames where several candidates overlap are resolved once per distinct overlap.
+    let mut cuts: Vec<usize> = candidates.iter().flat_map(|c| [c.start, c.end]).collect();
+    cuts.sort_unstable();
+    cuts.dedup();
+    for pair in cuts.windows(2) {
+        let (start, end) = (pair[0], pair[1]);
+        let mut active: Vec<&Candidate> = candidates
+            .iter()
+            .copied()
+            .filter(|c| c.start <= start && c.end >= end)
+            .collect();
+        if active.is_empty() {
+            continue;
+        }
+        active.sort_by(|a, b| {
+            b.peak_mi
+                .total_cmp(&a.peak_mi)
+                .then(a.object.cmp(&b.object))
+        });
+        let best = active[0];
+        let mut members: Vec<EntityId> = vec![best.object];
+        for other in &active[1..] {
+            if moves_rigidly_with(
+                &signals[best.object.index()],
+                &signals[other.object.index()],
+                start,
+                end,
+                params,
+            ) {
+                members.push(other.object);
+            }
+        }
+        let node = if members.len() == 1 {
+            Node::Object(best.object)
+        } else {
+            members.sort_unstable();
+            Node::Unity(intern_unity(unities, members, best.peak_mi))
+        };
+        for slot in &mut assigned[start..end] {
+            *slot = Some(node);
+        }
+    }
+    assigned
+}
+
+/// Whether two objects keep their relative position while at least one of them moves.
+fn moves_rigidly_with(
+    a: &EntitySignals,
+    b: &EntitySignals,
+    start: usize,
+    end: usize,
+    params: &AnalysisParams,
+) -> bool {
+    let offsets: Vec<Option<Vector3<f64>>> = (start..end)
+        .map(|k| Some(b.position[k]? - a.position[k]?))
+        .collect();
+    let Some(reference) = median_of(&offsets) else {
+        return false;
+    };
+    let steady = offsets
+        .iter()
+        .flatten()
+        .all(|offset| (offset - reference).norm() <= params.hold_tolerance_m);
+    let moved = match (
+        a.position[start..end].iter().flatten().next(),
+        a.position[start..end].iter().flatten().last(),
+    ) {
+        (Some(first), Some(last)) => (last - first).norm() >= params.reach_m,
+        _ => false,
+    };
+    // Co-information I(h; a; b) = I(a; b) − I(a; b | h) > 0: a and b carry the same information
+    // about the hand exactly when they keep their places relative to each other as it moves.
+    steady && moved
+}
+
+fn intern_unity(
+    unities: &mut Vec<Unity>,
+    members: Vec<EntityId>,
+    co_information_bits: f64,
+) -> UnityId {
+    if let Some(index) = unities.iter().position(|unity| unity.members == members) {
+        let unity = &mut unities[index];
+        unity.co_information_bits = unity.co_information_bits.max(co_information_bits);
+        return UnityId(index as u32);
+    }
+    unities.push(Unity {
+        members,
+        co_information_bits,
+    });
+    UnityId(unities.len() as u32 - 1)
+}
+
+fn members_of(node: Node, unities: &[Unity]) -> Vec<EntityId> {
+    match node {
+        Node::Object(object) => vec![object],
+        Node::Unity(unity) => unities[unity.0 as usize].members.clone(),
+        Node::Hand(_) => Vec::new(),
+    }
+}
+
+/// Maximal runs of equal, present values.
+fn runs_of(assigned: &[Option<Node>]) -> Vec<(Node, usize, usize)> {
+    let mut runs = Vec::new();
+    let mut k = 0;
+    while k < assigned.len() {
+        let Some(node) = assigned[k] else {
+            k += 1;
+            continue;
+        };
+        let start = k;
+        while k < assigned.len() && assigned[k] == Some(node) {
+            k += 1;
+        }
+        runs.push((node, start, k));
+    }
+    runs
+}
+
+#[allow(clippy::too_many_arguments)]
+fn hand_object(
+    side: Side,
+    hand: EntityId,
+    node: Node,
+    members: &[EntityId],
+    start: usize,
+    end: usize,
+    signals: &[EntitySignals],
+    candidates: &[Candidate],
+    params: &AnalysisParams,
+    timing: &Timing,
+    rate: f64,
+) -> Interaction {
+    let grasped = members[0];
+    let relative = relative_positions(&signals[hand.index()], &signals[grasped.index()]);
+    let position = median_of(&relative[start..end]).unwrap_or_else(Vector3::zeros);
+    // The hand in the object's frame: rotation from the median frame where both are known.
+    let middle = (start..end).find(|&k| {
+        signals[hand.index()].rotation[k].is_some()
+            && signals[grasped.index()].rotation[k].is_some()
+    });
+    let relative_pose = relative_pose_at(
+        middle,
+        &signals[hand.index()],
+        &signals[grasped.index()],
+        position,
+    );
+    let peak_mi = candidates
+        .iter()
+        .filter(|c| c.side == side && members.contains(&c.object) && c.start < end && c.end > start)
+        .map(|c| c.peak_mi)
+        .fold(0.0, f64::max);
+    let object = &signals[grasped.index()];
+    let rest_speed = timing.rest_speed(params, object.noise_m, rate);
+    let still = |k: usize| {
+        object
+            .speed(k, timing.speed_half, rate)
+            .is_some_and(|speed| speed <= rest_speed)
+    };
+    let holds = runs_where(end - start, |i| still(start + i), timing.dwell)
+        .into_iter()
+        .map(|(from, to)| (start + from, start + to))
+        .collect();
+    Interaction {
+        kind: InteractionKind::HandObject {
+            hand: side,
+            object: node,
+        },
+        start,
+        end,
+        relative_pose,
+        mi_bits: Some(peak_mi),
+        holds,
+    }
+}
+
+/// The hand's pose in the object's frame. `hand_in_hand_frame` is the object's position in
+/// the hand's frame (the median over the grasp).
+fn relative_pose_at(
+    frame: Option<usize>,
+    hand: &EntitySignals,
+    object: &EntitySignals,
+    object_in_hand: Vector3<f64>,
+) -> Pose {
+    let hand_rotation = frame
+        .and_then(|k| hand.rotation[k])
+        .unwrap_or_else(UnitQuaternion::identity);
+    let object_rotation = frame
+        .and_then(|k| object.rotation[k])
+        .unwrap_or_else(UnitQuaternion::identity);
+    // T_o^h = (T_w^o)⁻¹ T_w^h; with p_o − p_h = R_h · r: hand position in the object frame is
+    // −R_oᵀ R_h r, and the rotation is R_oᵀ R_h.
+    let rotation = object_rotation.inverse() * hand_rotation;
+    let translation = -(rotation * object_in_hand);
+    Pose::from_parts(Translation3::from(translation), rotation)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn rests_on(
+    side: Side,
+    node: Node,
+    members: &[EntityId],
+    start: usize,
+    end: usize,
+    signals: &[EntitySignals],
+    objects: &[EntityId],
+    params: &AnalysisParams,
+    timing: &Timing,
+) -> Vec<Interaction> {
+    let mut support: Vec<Option<EntityId>> = vec![None; end - start];
+    for (slot, k) in support.iter_mut().zip(start..end) {
+        // Only the nearest other object can be the support: while a cup descends onto its
+        // plate, its distance to a far object barely changes, and that must not pass for rest.
+        let mut nearest: Option<(f64, EntityId, EntityId)> = None;
+        for &member in members {
+            let Some(position) = signals[member.index()].position[k] else {
+                continue;
+            };
+            for &background in objects {
+                if members.contains(&background) {
+                    continue;
+                }
+                let Some(other) = signals[background.index()].position[k] else {
+                    continue;
+                };
+                let distance = (other - position).norm();
+                if nearest.is_none_or(|(best, _, _)| distance < best) {
+                    nearest = Some((distance, member, background));
+                }
+            }
+        }
+        *slot = nearest.and_then(|(_, member, background)| {
+            let noise = timing.filtered_noise(
+                signals[member.index()]
+                    .noise_m
+                    .hypot(signals[background.index()].noise_m),
+            );
+            steady_distance(
+                &signals[member.index()],
+                &signals[background.index()],
+                k,
+                timing.rest_window,
+                noise,
+                params,
+            )
+            .map(|_| background)
+        });
+    }
+    let mut out = Vec::new();
+    let mut k = 0;
+    while k < support.len() {
+        let Some(background) = support[k] else {
+            k += 1;
+            continue;
+        };
+        let from = k;
+        while k < support.len() && support[k] == Some(background) {
+            k += 1;
+        }
+        // A placement right before the release is short inside the grasp; it still counts.
+        let reaches_release = k == support.len();
+        if k - from < timing.min_interaction && !reaches_release {
+            continue;
+        }
+        let (first, last) = (start + from, start + k);
+        let member = members[0];
+        let offsets: Vec<Option<Vector3<f64>>> = (first..last)
+            .map(|frame| {
+                Some(
+                    signals[member.index()].position[frame]?
+                        - signals[background.index()].position[frame]?,
+                )
+            })
+            .collect();
+        let offset = median_of(&offsets).unwrap_or_else(Vector3::zeros);
+        let background_rotation = (first..last)
+            .find_map(|frame| signals[background.index()].rotation[frame])
+            .unwrap_or_else(UnitQuaternion::identity);
+        let member_rotation = (first..last)
+            .find_map(|frame| signals[member.index()].rotation[frame])
+            .unwrap_or_else(UnitQuaternion::identity);
+        let relative_pose = Pose::from_parts(
+            Translation3::from(background_rotation.inverse_transform_vector(&offset)),
+            background_rotation.inverse() * member_rotation,
+        );
+        out.push(Interaction {
+            kind: InteractionKind::ObjectObject {
+                hand: side,
+                object: node,
+                background,
+            },
+            start: first,
+            end: last,
+            relative_pose,
+            mi_bits: None,
+            holds: Vec::new(),
+        });
+    }
+    out
+}
+
+/// The mean distance between two objects' centres over the `length` frames from `k` on, when
+/// it is within reach and steady (its standard deviation, i.e. its entropy, is low) and the
+/// background `b` is at rest. `a` may move at a steady distance (a spoon stirring in a cup).
+fn steady_distance(
+    a: &EntitySignals,
+    b: &EntitySignals,
+    k: usize,
+    length: usize,
+    noise: f64,
+    params: &AnalysisParams,
+) -> Option<f64> {
+    let steady_std = params.rest_distance_std_m + 2.0 * noise;
+    let to = (k + length).min(a.len());
+    let first = b.position[k..to].iter().flatten().next()?;
+    let last = b.position[k..to].iter().flatten().last()?;
+    if (last - first).norm() > 2.0 * steady_std {
+        return None;
+    }
+    let mut count = 0usize;
+    let mut sum = 0.0;
+    let (mut low, mut high) = (f64::INFINITY, f64::NEG_INFINITY);
+    for frame in k..to {
+        if let (Some(pa), Some(pb)) = (a.position[frame], b.position[frame]) {
+            let distance = (pa - pb).norm();
+            count += 1;
+            sum += distance;
+            low = low.min(distance);
+            high = high.max(distance);
+        }
+    }
+    if count * 2 < length.min(to - k).max(1) || count == 0 {
+        return None;
+    }
+    let mean = sum / count as f64;
+    // The range, not the spread: a placement's last centimetres of descent must not pass for
+    // rest. For a Gaussian the range of n samples is about 4σ, so the bound is 4 × the
+    // steadiness in standard deviations.
+    (mean <= params.object_object_distance_m && high - low <= 4.0 * steady_std).then_some(mean)
+}

@@ -1,0 +1,123 @@
+//! Parameters of interaction detection, all in physical units so that they hold at any rate.
+
+/// Parameters of [`super::detect_interactions`]. Every one can be overridden in the manifest's
+/// `[analysis]` table; the book's chapter "How interactions are detected" gives the
+/// measurement behind each default.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AnalysisParams {
+    /// Length of the window, centred on each frame, over which mutual information is
+    /// estimated (s).
+    pub window_s: f64,
+    /// Length of the running median that removes outliers before any estimate (s).
+    pub median_s: f64,
+    /// Noise floor added to every covariance (m, a standard deviation): motion below it
+    /// carries no information, so sensor noise cannot make MI.
+    pub noise_floor_m: f64,
+    /// Mutual information above which a hand and an object move together (bits).
+    pub mi_threshold_bits: f64,
+    /// How long coupling must last before it counts (s).
+    pub confirm_s: f64,
+    /// Largest hand–object centre distance at which they can interact (m). Large: a hand
+    /// holding a box by its side sits 0.3 m from the box's centre.
+    pub hand_object_distance_m: f64,
+    /// How far the object may drift in the hand's frame while it is still held (m).
+    pub hold_tolerance_m: f64,
+    /// Longest stretch without data that a grasp survives (s).
+    pub max_occlusion_s: f64,
+    /// Below this speed a body is at rest (m/s).
+    pub rest_speed_m_per_s: f64,
+    /// A hand that reaches an object and rests at it this long holds it, even if it never
+    /// moves it (s).
+    pub dwell_s: f64,
+    /// A resting hand must be this close to the object's centre to hold it without moving it
+    /// (m).
+    pub contact_distance_m: f64,
+    /// The reach that ends at an object before a dwell must cover at least this (m).
+    pub reach_m: f64,
+    /// Largest centre distance between an object and what it rests on (m).
+    pub object_object_distance_m: f64,
+    /// Window over which a placed object's distance to its support must stay steady (s),
+    /// looking forward from the placement.
+    pub rest_window_s: f64,
+    /// Standard deviation of that distance below which it is steady (m); its entropy in bits
+    /// is reported alongside.
+    pub rest_distance_std_m: f64,
+    /// Shortest interaction kept (s).
+    pub min_interaction_s: f64,
+}
+
+impl Default for AnalysisParams {
+    fn default() -> Self {
+        AnalysisParams {
+            window_s: 0.5,
+            median_s: 0.1,
+            noise_floor_m: 0.005,
+            mi_threshold_bits: 1.0,
+            confirm_s: 0.1,
+            hand_object_distance_m: 0.45,
+            hold_tolerance_m: 0.02,
+            max_occlusion_s: 0.5,
+            rest_speed_m_per_s: 0.05,
+            dwell_s: 0.5,
+            contact_distance_m: 0.15,
+            reach_m: 0.10,
+            object_object_distance_m: 0.35,
+            rest_window_s: 0.8,
+            rest_distance_std_m: 0.004,
+            min_interaction_s: 0.15,
+        }
+    }
+}
+
+/// Declares the manifest names of the parameters once, for `set`, `get` and `NAMES`.
+macro_rules! named_parameters {
+    ($($field:ident),* $(,)?) => {
+        impl AnalysisParams {
+            /// The parameters' names, as the manifest's `[analysis]` table spells them.
+            pub const NAMES: &'static [&'static str] = &[$(stringify!($field)),*];
+
+            /// Sets the parameter `name`; `false` when there is no such parameter.
+            pub fn set(&mut self, name: &str, value: f64) -> bool {
+                match name {
+                    $(stringify!($field) => self.$field = value,)*
+                    _ => return false,
+                }
+                true
+            }
+
+            /// The value of the parameter `name`.
+            pub fn get(&self, name: &str) -> Option<f64> {
+                match name {
+                    $(stringify!($field) => Some(self.$field),)*
+                    _ => None,
+                }
+            }
+        }
+    };
+}
+
+named_parameters!(
+    window_s,
+    median_s,
+    noise_floor_m,
+    mi_threshold_bits,
+    confirm_s,
+    hand_object_distance_m,
+    hold_tolerance_m,
+    max_occlusion_s,
+    rest_speed_m_per_s,
+    dwell_s,
+    contact_distance_m,
+    reach_m,
+    object_object_distance_m,
+    rest_window_s,
+    rest_distance_std_m,
+    min_interaction_s,
+);
+
+impl AnalysisParams {
+    /// Whole frames covering `seconds` at `rate_hz`, at least one.
+    pub fn frames(seconds: f64, rate_hz: f64) -> usize {
+        ((seconds * rate_hz).round() as usize).max(1)
+    }
+}

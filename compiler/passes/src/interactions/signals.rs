@@ -1,0 +1,175 @@
+//! The signals the interaction analysis reads: outlier-free positions, rotations where they
+//! are known, speeds, and relative positions of an object in a hand's frame.
+
+use duet_ir::{SampledRecording, SampledTrack};
+use nalgebra::{UnitQuaternion, Vector3};
+
+/// One entity's signals on the clock.
+pub struct EntitySignals {
+    /// Position after the running median; `None` where unobserved.
+    pub position: Vec<Option<Vector3<f64>>>,
+    /// Rotation where observed and known.
+    pub rotation: Vec<Option<UnitQuaternion<f64>>>,
+    /// Estimated standard deviation of the position noise (m): the robust spread (median
+    /// absolute deviation) of the raw positions about their running median.
+    pub noise_m: f64,
+}
+
+impl EntitySignals {
+    /// Signals of one sampled track. `median_frames` is the running median's length (odd).
+    pub fn new(track: &SampledTrack, orientation_known: bool, median_frames: usize) -> Self {
+        let raw: Vec<Option<Vector3<f64>>> = (0..track.poses.len())
+            .map(|k| track.pose(k).map(|pose| pose.translation.vector))
+            .collect();
+        let position = running_median(&raw, median_frames);
+        let rotation = (0..track.poses.len())
+            .map(|k| {
+                if orientation_known {
+                    track.pose(k).map(|pose| pose.rotation)
+                } else {
+                    None
+                }
+            })
+            .collect();
+        let noise_m = noise_estimate(&raw, &position);
+        EntitySignals {
+            position,
+            rotation,
+            noise_m,
+        }
+    }
+
+    /// Frames.
+    pub fn len(&self) -> usize {
+        self.position.len()
+    }
+
+    /// True when the signal has no frames.
+    pub fn is_empty(&self) -> bool {
+        self.position.is_empty()
+    }
+
+    /// Speed at frame `k` (m/s), from the positions `half` frames either side.
+    pub fn speed(&self, k: usize, half: usize, rate_hz: f64) -> Option<f64> {
+        let from = k.saturating_sub(half);
+        let to = (k + half).min(self.len().saturating_sub(1));
+        if to <= from {
+            return None;
+        }
+        let (a, b) = (self.position[from]?, self.position[to]?);
+        Some((b - a).norm() * rate_hz / (to - from) as f64)
+    }
+}
+
+/// The signals of every entity of a recording.
+pub fn entity_signals(sampled: &SampledRecording, median_frames: usize) -> Vec<EntitySignals> {
+    sampled
+        .entities
+        .iter()
+        .zip(&sampled.tracks)
+        .map(|(entity, track)| EntitySignals::new(track, entity.orientation_known, median_frames))
+        .collect()
+}
+
+/// The object's position in the hand's frame (in the world frame's axes when the hand's
+/// rotation is unknown), where both are observed.
+pub fn relative_positions(
+    hand: &EntitySignals,
+    object: &EntitySignals,
+) -> Vec<Option<Vector3<f64>>> {
+    hand.position
+        .iter()
+        .zip(&object.position)
+        .zip(&hand.rotation)
+        .map(|((hand_position, object_position), rotation)| {
+            let offset = (*object_position)? - (*hand_position)?;
+            Some(match rotation {
+                Some(rotation) => rotation.inverse_transform_vector(&offset),
+                None => offset,
+            })
+        })
+        .collect()
+}
+
+/// Per-axis running median over `length` frames (odd) of the observed values; unobserved
+/// frames stay unobserved. Removes isolated outliers (a double detection, a marker swap)
+/// that a mean would smear over the window.
+pub fn running_median(values: &[Option<Vector3<f64>>], length: usize) -> Vec<Option<Vector3<f64>>> {
+    let half = length / 2;
+    if half == 0 {
+        return values.to_vec();
+    }
+    let mut window: Vec<f64> = Vec::with_capacity(length);
+    let mut out = Vec::with_capacity(values.len());
+    for k in 0..values.len() {
+        if values[k].is_none() {
+            out.push(None);
+            continue;
+        }
+        let from = k.saturating_sub(half);
+        let to = (k + half + 1).min(values.len());
+        let mut median = Vector3::zeros();
+        for axis in 0..3 {
+            window.clear();
+            window.extend(values[from..to].iter().flatten().map(|value| value[axis]));
+            let middle = window.len() / 2;
+            let (_, value, _) = window.select_nth_unstable_by(middle, f64::total_cmp);
+            median[axis] = *value;
+        }
+        out.push(Some(median));
+    }
+    out
+}
+
+/// Robust standard deviation of `raw − filtered` over all axes (1.4826 × the median absolute
+/// residual, which is the standard deviation for Gaussian noise and ignores outliers).
+pub fn noise_estimate(raw: &[Option<Vector3<f64>>], filtered: &[Option<Vector3<f64>>]) -> f64 {
+    let mut residuals: Vec<f64> = raw
+        .iter()
+        .zip(filtered)
+        .filter_map(|(raw, filtered)| Some((*raw)? - (*filtered)?))
+        .flat_map(|residual| [residual.x.abs(), residual.y.abs(), residual.z.abs()])
+        .collect();
+    if residuals.is_empty() {
+        return 0.0;
+    }
+    let middle = residuals.len() / 2;
+    let (_, median, _) = residuals.select_nth_unstable_by(middle, f64::total_cmp);
+    1.4826 * *median
+}
+
+/// Per-axis median of the values in `range` that are present.
+pub fn median_of(values: &[Option<Vector3<f64>>]) -> Option<Vector3<f64>> {
+    let present: Vec<Vector3<f64>> = values.iter().flatten().copied().collect();
+    if present.is_empty() {
+        return None;
+    }
+    let mut median = Vector3::zeros();
+    let mut axis_values: Vec<f64> = Vec::with_capacity(present.len());
+    for axis in 0..3 {
+        axis_values.clear();
+        axis_values.extend(present.iter().map(|value| value[axis]));
+        let middle = axis_values.len() / 2;
+        let (_, value, _) = axis_values.select_nth_unstable_by(middle, f64::total_cmp);
+        median[axis] = *value;
+    }
+    Some(median)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_running_median_removes_a_spike_and_keeps_gaps() {
+        let mut values: Vec<Option<Vector3<f64>>> = (0..20)
+            .map(|i| Some(Vector3::new(i as f64 * 0.01, 0.0, 0.0)))
+            .collect();
+        values[8] = Some(Vector3::new(0.25, 0.2, 0.0));
+        values[14] = None;
+        let filtered = running_median(&values, 5);
+        let spike = filtered[8].unwrap();
+        assert!((spike.x - 0.08).abs() < 0.011 && spike.y == 0.0, "{spike}");
+        assert!(filtered[14].is_none());
+    }
+}

@@ -1,0 +1,438 @@
+//! A generated demonstration: its parameters, its motion, its frames (with noise) and its
+//! ground truth.
+
+use std::collections::BTreeMap;
+
+use duet_ir::{Recording, RecordingBuilder, Role, SourceFormat, TimeSource};
+
+use crate::SynthError;
+use crate::geometry::{Pose, components, mirror};
+use crate::noise::{Noise, Noiser};
+use crate::random::{Random, Stream};
+use crate::scenarios;
+use crate::script::{LEFT, RIGHT, Script};
+use crate::sim::{self, Hold, On, World};
+use crate::truth::{Event, HandNames, Side, Truth, derive_units, round};
+
+/// Event kinds in the order they happen at one instant.
+const KIND_ORDER: [&str; 10] = [
+    "grasp", "approach", "place", "pour", "stir", "wipe", "drink", "assemble", "leave", "release",
+];
+
+/// Entity names of the hands in every output.
+pub const HAND_NAMES: [&str; 2] = ["right_hand", "left_hand"];
+
+/// What to generate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Params {
+    /// Scenario name (see [`scenarios::SCENARIOS`]), or `bench`.
+    pub scenario: String,
+    /// Seed of every random choice.
+    pub seed: u64,
+    /// Noise profile.
+    pub noise: Noise,
+    /// Frame rate, Hz (any positive rate).
+    pub rate_hz: f64,
+    /// Swap the hands' roles: the other hand does each action, the geometry mirrored across
+    /// the demonstrator's sagittal plane.
+    pub mirror: bool,
+    /// `bench` only: duration in seconds and number of objects.
+    pub bench: Option<(f64, usize)>,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Params {
+            scenario: "pan_cover".into(),
+            seed: 1,
+            noise: Noise::Mocap,
+            rate_hz: 60.0,
+            mirror: false,
+            bench: None,
+        }
+    }
+}
+
+impl Params {
+    /// The `duet synth` command line that makes this demonstration (without `-o`).
+    pub fn command_line(&self) -> String {
+        let mut line = format!(
+            "duet synth {} --seed {} --noise {} --rate {}",
+            self.scenario,
+            self.seed,
+            self.noise.as_str(),
+            self.rate_hz
+        );
+        if let Some((duration, objects)) = self.bench {
+            line.push_str(&format!(" --duration {duration} --objects {objects}"));
+        }
+        if self.mirror {
+            line.push_str(" --mirror");
+        }
+        line
+    }
+}
+
+/// One frame of a recording: its time and each entity's observed pose (`None`: not
+/// observed).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Frame {
+    /// Seconds from the first frame.
+    pub time: f64,
+    /// One slot per entity, in entity order.
+    pub poses: Vec<Option<Pose>>,
+}
+
+/// A hold, in output terms (after mirroring).
+#[derive(Debug, Clone)]
+pub struct HoldInfo {
+    /// The hand.
+    pub hand: Side,
+    /// Entity index of the object.
+    pub entity: usize,
+    /// Grasp time.
+    pub start: f64,
+    /// Release time.
+    pub end: f64,
+    /// The object's pose in the hand's frame over the whole hold.
+    pub offset: Pose,
+}
+
+/// A generated demonstration.
+#[derive(Debug, Clone)]
+pub struct Demo {
+    params: Params,
+    names: Vec<String>,
+    sizes: Vec<[f64; 3]>,
+    world: World,
+    holds: Vec<Hold>,
+    frames: usize,
+    duration: f64,
+    truth: Truth,
+}
+
+/// Generates a demonstration.
+pub fn generate(params: &Params) -> Result<Demo, SynthError> {
+    if !(params.rate_hz.is_finite() && params.rate_hz > 0.0) {
+        return Err(SynthError::BadParameter(format!(
+            "--rate {} is not allowed; expected a positive frame rate in Hz",
+            params.rate_hz
+        )));
+    }
+    let mut rng = Random::new(params.seed, Stream::Motion);
+    let script: Script = match (params.scenario.as_str(), params.bench) {
+        ("bench", Some((duration, objects))) => {
+            if !(duration.is_finite() && duration >= 10.0) {
+                return Err(SynthError::BadParameter(format!(
+                    "--duration {duration} is not allowed; expected at least 10 seconds"
+                )));
+            }
+            if objects == 0 {
+                return Err(SynthError::BadParameter(
+                    "--objects 0 is not allowed; expected at least 1".into(),
+                ));
+            }
+            scenarios::bench(&mut rng, duration, objects)?
+        }
+        ("bench", None) => {
+            return Err(SynthError::BadParameter(
+                "bench needs --duration and --objects".into(),
+            ));
+        }
+        (name, _) => scenarios::find(name)?.script(&mut rng),
+    };
+    let simulated = sim::run(&script, &mut rng)?;
+    let planned = match script.duration {
+        Some(duration) => duration,
+        None => (simulated.end + rng.uniform(0.6, 1.2)).ceil(),
+    };
+    let frames = (planned * params.rate_hz + 1e-9).floor() as usize + 1;
+    let duration = (frames - 1) as f64 / params.rate_hz;
+    if simulated.end > duration + 1e-9 {
+        return Err(SynthError::Script(format!(
+            "the script ends at {:.3} s, after the recording's {duration:.3} s",
+            simulated.end
+        )));
+    }
+
+    let mut names: Vec<String> = HAND_NAMES.iter().map(|n| (*n).to_owned()).collect();
+    names.extend(script.objects.iter().map(|object| object.name.clone()));
+    let side = |hand: usize| {
+        let side = if hand == RIGHT {
+            Side::Right
+        } else {
+            Side::Left
+        };
+        if params.mirror { side.other() } else { side }
+    };
+    let events: Vec<Event> = simulated
+        .events
+        .iter()
+        .map(|event| Event {
+            time: round(event.time, 4),
+            kind: event.kind.as_str().to_owned(),
+            hand: Some(side(event.hand)),
+            object: names[event.object].clone(),
+            on: match event.on {
+                On::Nothing => None,
+                On::Body(body) => Some(names[body].clone()),
+                On::Table => Some("table".to_owned()),
+            },
+        })
+        .collect();
+    let mut events = events;
+    // At one instant: right before left, and in the order things happen (grasp first,
+    // release last).
+    let rank = |kind: &str| KIND_ORDER.iter().position(|k| *k == kind);
+    events.sort_by(|a, b| {
+        a.time
+            .total_cmp(&b.time)
+            .then(a.hand.cmp(&b.hand))
+            .then(rank(&a.kind).cmp(&rank(&b.kind)))
+    });
+    let initial: Vec<(String, String)> = script
+        .objects
+        .iter()
+        .filter_map(|object| {
+            object
+                .rests_on
+                .as_ref()
+                .map(|support| (object.name.clone(), support.clone()))
+        })
+        .collect();
+    let units = derive_units(round(duration, 4), &initial, &events);
+
+    let mut demo = Demo {
+        params: params.clone(),
+        names,
+        sizes: script.objects.iter().map(|object| object.size).collect(),
+        world: simulated.world,
+        holds: simulated.holds,
+        frames,
+        duration,
+        truth: Truth {
+            scenario: params.scenario.clone(),
+            rate_hz: params.rate_hz,
+            noise: params.noise.as_str().to_owned(),
+            hands: HandNames {
+                right: HAND_NAMES[0].to_owned(),
+                left: HAND_NAMES[1].to_owned(),
+            },
+            units,
+            events,
+            final_poses: BTreeMap::new(),
+        },
+    };
+    let last = demo.true_poses(duration);
+    for (entity, pose) in last.iter().enumerate().skip(2) {
+        let mut numbers = components(pose);
+        for value in &mut numbers {
+            *value = round(*value, 6);
+        }
+        demo.truth
+            .final_poses
+            .insert(demo.names[entity].clone(), numbers);
+    }
+    Ok(demo)
+}
+
+impl Demo {
+    /// The parameters it was generated with.
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+
+    /// Entity names: `right_hand`, `left_hand`, then the objects.
+    pub fn names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// The extents of an object (its x, y and z sizes, metres), by entity name.
+    pub fn object_size(&self, name: &str) -> Option<[f64; 3]> {
+        let index = self.names.iter().skip(2).position(|n| n == name)?;
+        self.sizes.get(index).copied()
+    }
+
+    /// Number of frames.
+    pub fn frame_count(&self) -> usize {
+        self.frames
+    }
+
+    /// Time of the last frame, seconds.
+    pub fn duration(&self) -> f64 {
+        self.duration
+    }
+
+    /// The ground truth.
+    pub fn truth(&self) -> &Truth {
+        &self.truth
+    }
+
+    /// The body simulated for an output entity (the hands swap when mirrored).
+    fn body(&self, entity: usize) -> usize {
+        match (entity, self.params.mirror) {
+            (0, true) => LEFT,
+            (1, true) => RIGHT,
+            _ => entity,
+        }
+    }
+
+    fn entity(&self, body: usize) -> usize {
+        self.body(body)
+    }
+
+    /// Every entity's true pose at `t` (with tremor, without sensor noise), entity order.
+    pub fn true_poses(&self, t: f64) -> Vec<Pose> {
+        let mut bodies = Vec::with_capacity(self.names.len());
+        self.world.frame(t, &mut bodies);
+        self.to_entities(&bodies)
+    }
+
+    fn to_entities(&self, bodies: &[Pose]) -> Vec<Pose> {
+        (0..self.names.len())
+            .map(|entity| {
+                let pose = bodies[self.body(entity)];
+                if self.params.mirror {
+                    mirror(&pose)
+                } else {
+                    pose
+                }
+            })
+            .collect()
+    }
+
+    /// Every hold, in output terms.
+    pub fn holds(&self) -> Vec<HoldInfo> {
+        self.holds
+            .iter()
+            .map(|hold| {
+                let entity = self.entity(hold.hand);
+                HoldInfo {
+                    hand: if entity == 0 { Side::Right } else { Side::Left },
+                    entity: hold.object,
+                    start: hold.start,
+                    end: hold.end,
+                    offset: if self.params.mirror {
+                        mirror(&hold.offset)
+                    } else {
+                        hold.offset
+                    },
+                }
+            })
+            .collect()
+    }
+
+    /// The frames, with the noise profile applied, in time order.
+    pub fn frames(&self) -> Frames<'_> {
+        let holds: Vec<(usize, f64, f64)> = self
+            .holds
+            .iter()
+            .map(|hold| (hold.object, hold.start, hold.end))
+            .collect();
+        Frames {
+            demo: self,
+            index: 0,
+            noiser: Noiser::new(
+                self.params.noise,
+                self.params.seed,
+                self.names.len(),
+                1.0 / self.params.rate_hz,
+                &holds,
+            ),
+            bodies: Vec::with_capacity(self.names.len()),
+        }
+    }
+
+    /// The recording in Duet's IR (what a reader of any written file gives back, up to the
+    /// file's rounding). Its format is reported as canonical CSV, its frame as `world`.
+    pub fn recording(&self) -> Recording {
+        let mut builder = RecordingBuilder::new();
+        let ids: Vec<_> = self.names.iter().map(|name| builder.entity(name)).collect();
+        for frame in self.frames() {
+            for (id, pose) in ids.iter().zip(&frame.poses) {
+                if let Some(pose) = pose {
+                    builder.push(*id, frame.time, *pose);
+                }
+            }
+        }
+        let mut recording = match builder.finish(
+            SourceFormat::Csv,
+            "world".into(),
+            TimeSource::TimeColumn,
+            Some(self.params.rate_hz),
+        ) {
+            Some(recording) => recording,
+            // Every demonstration has at least its first frame.
+            None => Recording {
+                format: SourceFormat::Csv,
+                frame: "world".into(),
+                time_source: TimeSource::TimeColumn,
+                time_origin_s: 0.0,
+                declared_rate_hz: Some(self.params.rate_hz),
+                entities: Vec::new(),
+                tracks: Vec::new(),
+                duplicates_merged: 0,
+                duplicates_conflicting: 0,
+                warnings: Vec::new(),
+                notes: Vec::new(),
+            },
+        };
+        for (entity, role) in recording
+            .entities
+            .iter_mut()
+            .zip([Role::RightHand, Role::LeftHand])
+        {
+            entity.role = role;
+        }
+        recording
+    }
+
+    /// The scene manifest (`<stem>.scene.toml`) that names the hands.
+    pub fn manifest(&self, stem: &str) -> String {
+        format!(
+            "# Scene manifest of a synthetic demonstration, written by:\n#   {}\n# Ground truth: {stem}.truth.json\n[hands]\nright = \"{}\"\nleft = \"{}\"\n",
+            self.params.command_line(),
+            HAND_NAMES[0],
+            HAND_NAMES[1]
+        )
+    }
+}
+
+/// The frames of a demonstration, generated one at a time.
+pub struct Frames<'a> {
+    demo: &'a Demo,
+    index: usize,
+    noiser: Noiser,
+    bodies: Vec<Pose>,
+}
+
+impl Frames<'_> {
+    /// The occlusion the noise profile placed: (entity, start, end).
+    pub fn occlusion(&self) -> Option<(usize, f64, f64)> {
+        self.noiser.occlusion()
+    }
+}
+
+impl Iterator for Frames<'_> {
+    type Item = Frame;
+
+    fn next(&mut self) -> Option<Frame> {
+        let demo = self.demo;
+        if self.index >= demo.frames {
+            return None;
+        }
+        let time = self.index as f64 / demo.params.rate_hz;
+        demo.world.frame(time, &mut self.bodies);
+        let truth = demo.to_entities(&self.bodies);
+        let edge = self.index == 0 || self.index + 1 == demo.frames;
+        let mut poses = Vec::with_capacity(truth.len());
+        self.noiser.apply(time, edge, &truth, &mut poses);
+        self.index += 1;
+        Some(Frame { time, poses })
+    }
+
+    fn size_hint(&self) -> (usize, Option<usize>) {
+        let left = self.demo.frames - self.index;
+        (left, Some(left))
+    }
+}

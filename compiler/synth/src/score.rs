@@ -1,0 +1,486 @@
+//! Scoring a predicted timeline against a truth file (`duet score`).
+//!
+//! - **Frame-wise mode accuracy**: the fraction of instants, sampled at 100 Hz over the
+//!   truth's span, where the predicted mode equals the true one; instants within ±0.25 s of a
+//!   boundary between two truth units are not scored (a boundary's exact instant is a matter
+//!   of definition). An instant no predicted unit covers counts as wrong.
+//! - **Collapsed mode sequence**: idle units dropped, adjacent units of the same mode (and,
+//!   for `one_arm`, the same hand) merged; the two sequences match or not.
+//! - **Dominant and reference**: for each sequential truth unit, the predicted sequential unit
+//!   that overlaps it most; it agrees when both names are equal.
+//! - **Events**: `grasp`, `release` and `place` events, matched one to one (closest first)
+//!   when kind and hand agree, the object agrees when both name one, and the times are within
+//!   ±0.3 s. A prediction may give `events` (this schema) or `primitives` (the compiler's
+//!   timeline: `grasp`, `release`, and `move` with a `target`, which counts as `place`).
+
+use std::fmt::Write as _;
+
+use serde::Serialize;
+use serde_json::Value;
+
+use crate::truth::{Mode, Side, Unit, collapsed};
+
+/// Half-width of the window around truth boundaries that frame accuracy ignores, seconds.
+pub const BOUNDARY_MARGIN_S: f64 = 0.25;
+/// Largest time difference of two matching events, seconds.
+pub const EVENT_TOLERANCE_S: f64 = 0.3;
+/// Rate at which frame-wise accuracy is sampled, Hz.
+pub const SCORING_RATE_HZ: f64 = 100.0;
+/// The event kinds that are scored.
+pub const SCORED_KINDS: [&str; 3] = ["grasp", "release", "place"];
+
+/// A file that is not a timeline.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{file}: {message}; expected {expected}")]
+pub struct ScoreError {
+    /// The file.
+    pub file: String,
+    /// What is wrong, and where.
+    pub message: String,
+    /// What was expected.
+    pub expected: String,
+}
+
+/// An event as scored: kind, time, hand, object.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ScoredEvent {
+    /// Seconds.
+    pub time: f64,
+    /// `grasp`, `release` or `place`.
+    pub kind: String,
+    /// The hand, when given.
+    pub hand: Option<Side>,
+    /// The object, when given.
+    pub object: Option<String>,
+}
+
+/// The units and events of a truth file or a prediction.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Timeline {
+    /// Units in time order.
+    pub units: Vec<Unit>,
+    /// Scored events (`None` when the file has neither `events` nor `primitives`).
+    pub events: Option<Vec<ScoredEvent>>,
+}
+
+const TIMELINE: &str = "a JSON object with \"units\": [{\"start\", \"end\", \"mode\", \"right\", \"left\", \"dominant\", \"reference\"}, …] (a truth file or a `duet compile --emit timeline` output)";
+
+/// Parses a truth file or a prediction.
+pub fn parse_timeline(file: &str, text: &str) -> Result<Timeline, ScoreError> {
+    let error = |message: String, expected: &str| ScoreError {
+        file: file.to_owned(),
+        message,
+        expected: expected.to_owned(),
+    };
+    let value: Value = serde_json::from_str(text).map_err(|e| {
+        error(
+            format!("line {} column {}: not JSON ({e})", e.line(), e.column()),
+            TIMELINE,
+        )
+    })?;
+    let Some(object) = value.as_object() else {
+        return Err(error("the file is not a JSON object".into(), TIMELINE));
+    };
+    let Some(units) = object.get("units").and_then(Value::as_array) else {
+        return Err(error("there is no \"units\" array".into(), TIMELINE));
+    };
+    let mut parsed = Vec::with_capacity(units.len());
+    for (index, unit) in units.iter().enumerate() {
+        let number = |key: &str| -> Result<f64, ScoreError> {
+            unit.get(key)
+                .and_then(Value::as_f64)
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| {
+                    error(
+                        format!("units[{index}] has no number \"{key}\""),
+                        "\"start\" and \"end\" in seconds",
+                    )
+                })
+        };
+        let name = |key: &str| unit.get(key).and_then(Value::as_str).map(str::to_owned);
+        let start = number("start")?;
+        let end = number("end")?;
+        if end < start {
+            return Err(error(
+                format!("units[{index}] ends at {end}, before its start {start}"),
+                "units with start ≤ end",
+            ));
+        }
+        let mode_text = unit.get("mode").and_then(Value::as_str).unwrap_or("");
+        let mode = Mode::ALL
+            .into_iter()
+            .find(|mode| mode.as_str() == mode_text)
+            .ok_or_else(|| {
+                error(
+                    format!("units[{index}] has the mode '{mode_text}'"),
+                    "one of idle, one_arm, uncoordinated, synchronous, sequential",
+                )
+            })?;
+        parsed.push(Unit {
+            start,
+            end,
+            mode,
+            right: name("right"),
+            left: name("left"),
+            dominant: name("dominant"),
+            reference: name("reference"),
+        });
+    }
+    parsed.sort_by(|a, b| a.start.total_cmp(&b.start));
+
+    let hand_of = |item: &Value| match item.get("hand").and_then(Value::as_str) {
+        Some("right") | Some("right_hand") => Some(Side::Right),
+        Some("left") | Some("left_hand") => Some(Side::Left),
+        _ => None,
+    };
+    let events = if let Some(events) = object.get("events").and_then(Value::as_array) {
+        let mut out = Vec::new();
+        for (index, event) in events.iter().enumerate() {
+            let kind = event.get("kind").and_then(Value::as_str).unwrap_or("");
+            if !SCORED_KINDS.contains(&kind) {
+                continue;
+            }
+            let time = event.get("time").and_then(Value::as_f64).ok_or_else(|| {
+                error(
+                    format!("events[{index}] has no number \"time\""),
+                    "events with a \"time\" in seconds",
+                )
+            })?;
+            out.push(ScoredEvent {
+                time,
+                kind: kind.to_owned(),
+                hand: hand_of(event),
+                object: event
+                    .get("object")
+                    .and_then(Value::as_str)
+                    .map(str::to_owned),
+            });
+        }
+        Some(out)
+    } else if let Some(primitives) = object.get("primitives").and_then(Value::as_array) {
+        let mut out = Vec::new();
+        for (index, primitive) in primitives.iter().enumerate() {
+            let action = primitive
+                .get("action")
+                .and_then(Value::as_str)
+                .unwrap_or("");
+            let has_target = primitive.get("target").is_some_and(|t| !t.is_null());
+            let kind = match action {
+                "grasp" => "grasp",
+                "release" => "release",
+                "move" if has_target => "place",
+                _ => continue,
+            };
+            let time = primitive
+                .get("time")
+                .and_then(Value::as_f64)
+                .ok_or_else(|| {
+                    error(
+                        format!("primitives[{index}] has no number \"time\""),
+                        "primitives with a \"time\" in seconds",
+                    )
+                })?;
+            out.push(ScoredEvent {
+                time,
+                kind: kind.to_owned(),
+                hand: hand_of(primitive),
+                object: primitive
+                    .get("object")
+                    .and_then(Value::as_str)
+                    .map(str::to_owned),
+            });
+        }
+        Some(out)
+    } else {
+        None
+    };
+    Ok(Timeline {
+        units: parsed,
+        events,
+    })
+}
+
+/// Agreement of dominant and reference objects over the sequential truth units.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RoleScore {
+    /// Sequential units in the truth.
+    pub truth_units: usize,
+    /// Of those, how many a predicted sequential unit overlaps.
+    pub found: usize,
+    /// Of those, how many have the same dominant and reference.
+    pub agreed: usize,
+}
+
+/// Event precision and recall.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct EventScore {
+    /// Scored events in the truth.
+    pub truth: usize,
+    /// Scored events in the prediction.
+    pub predicted: usize,
+    /// Matched pairs.
+    pub matched: usize,
+    /// matched / predicted.
+    pub precision: Option<f64>,
+    /// matched / truth.
+    pub recall: Option<f64>,
+}
+
+/// The score of a prediction.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Score {
+    /// Fraction of scored instants with the right mode.
+    pub frame_accuracy: Option<f64>,
+    /// Instants scored.
+    pub frames_scored: usize,
+    /// Instants within the boundary margin, not scored.
+    pub frames_ignored: usize,
+    /// Whether the collapsed mode sequences are equal.
+    pub sequence_match: bool,
+    /// The truth's collapsed mode sequence.
+    pub truth_sequence: Vec<Mode>,
+    /// The prediction's collapsed mode sequence.
+    pub predicted_sequence: Vec<Mode>,
+    /// Dominant and reference agreement.
+    pub roles: RoleScore,
+    /// Events, when the prediction has any.
+    pub events: Option<EventScore>,
+}
+
+fn mode_at(units: &[Unit], t: f64) -> Option<Mode> {
+    units
+        .iter()
+        .find(|unit| unit.start <= t && t < unit.end)
+        .or_else(|| units.last().filter(|unit| t == unit.end))
+        .map(|unit| unit.mode)
+}
+
+/// Scores `prediction` against `truth`.
+pub fn score(prediction: &Timeline, truth: &Timeline) -> Score {
+    let start = truth.units.first().map_or(0.0, |unit| unit.start);
+    let end = truth.units.last().map_or(0.0, |unit| unit.end);
+    let boundaries: Vec<f64> = truth.units.iter().skip(1).map(|unit| unit.start).collect();
+    let samples = ((end - start) * SCORING_RATE_HZ).floor().max(0.0) as usize;
+    let (mut scored, mut ignored, mut right) = (0usize, 0usize, 0usize);
+    for k in 0..samples {
+        let t = start + (k as f64 + 0.5) / SCORING_RATE_HZ;
+        if boundaries
+            .iter()
+            .any(|b| (t - b).abs() <= BOUNDARY_MARGIN_S)
+        {
+            ignored += 1;
+            continue;
+        }
+        scored += 1;
+        if mode_at(&prediction.units, t).is_some()
+            && mode_at(&prediction.units, t) == mode_at(&truth.units, t)
+        {
+            right += 1;
+        }
+    }
+
+    let truth_sequence = collapsed(&truth.units);
+    let predicted_sequence = collapsed(&prediction.units);
+
+    let mut roles = RoleScore {
+        truth_units: 0,
+        found: 0,
+        agreed: 0,
+    };
+    for unit in truth.units.iter().filter(|u| u.mode == Mode::Sequential) {
+        roles.truth_units += 1;
+        let best = prediction
+            .units
+            .iter()
+            .filter(|p| p.mode == Mode::Sequential)
+            .map(|p| (p.end.min(unit.end) - p.start.max(unit.start), p))
+            .filter(|(overlap, _)| *overlap > 0.0)
+            .max_by(|a, b| a.0.total_cmp(&b.0));
+        if let Some((_, p)) = best {
+            roles.found += 1;
+            if p.dominant == unit.dominant && p.reference == unit.reference {
+                roles.agreed += 1;
+            }
+        }
+    }
+
+    let events = match (&prediction.events, &truth.events) {
+        (Some(predicted), Some(actual)) => Some(match_events(predicted, actual)),
+        _ => None,
+    };
+    Score {
+        frame_accuracy: (scored > 0).then(|| right as f64 / scored as f64),
+        frames_scored: scored,
+        frames_ignored: ignored,
+        sequence_match: truth_sequence == predicted_sequence,
+        truth_sequence,
+        predicted_sequence,
+        roles,
+        events,
+    }
+}
+
+fn match_events(predicted: &[ScoredEvent], truth: &[ScoredEvent]) -> EventScore {
+    let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
+    for (i, p) in predicted.iter().enumerate() {
+        for (j, t) in truth.iter().enumerate() {
+            let gap = (p.time - t.time).abs();
+            let compatible = p.kind == t.kind
+                && (p.hand.is_none() || t.hand.is_none() || p.hand == t.hand)
+                && (p.object.is_none() || t.object.is_none() || p.object == t.object);
+            if compatible && gap <= EVENT_TOLERANCE_S + 1e-9 {
+                pairs.push((gap, i, j));
+            }
+        }
+    }
+    pairs.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+    let mut used_p = vec![false; predicted.len()];
+    let mut used_t = vec![false; truth.len()];
+    let mut matched = 0;
+    for (_, i, j) in pairs {
+        if !used_p[i] && !used_t[j] {
+            used_p[i] = true;
+            used_t[j] = true;
+            matched += 1;
+        }
+    }
+    EventScore {
+        truth: truth.len(),
+        predicted: predicted.len(),
+        matched,
+        precision: (!predicted.is_empty()).then(|| matched as f64 / predicted.len() as f64),
+        recall: (!truth.is_empty()).then(|| matched as f64 / truth.len() as f64),
+    }
+}
+
+fn sequence(modes: &[Mode]) -> String {
+    if modes.is_empty() {
+        return "(none)".into();
+    }
+    modes
+        .iter()
+        .map(|m| m.as_str())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn percent(value: Option<f64>) -> String {
+    value.map_or("n/a".into(), |v| format!("{:.1} %", v * 100.0))
+}
+
+impl Score {
+    /// The score as text, one figure per line.
+    pub fn to_text(&self, prediction: &str, truth: &str) -> String {
+        let mut out = String::new();
+        let _ = writeln!(out, "prediction: {prediction}");
+        let _ = writeln!(out, "truth:      {truth}");
+        let _ = writeln!(
+            out,
+            "frame-wise mode accuracy: {} ({} instants at {} Hz; {} within ±{} s of a truth boundary not scored)",
+            percent(self.frame_accuracy),
+            self.frames_scored,
+            SCORING_RATE_HZ,
+            self.frames_ignored,
+            BOUNDARY_MARGIN_S
+        );
+        let _ = writeln!(
+            out,
+            "collapsed mode sequence: {}",
+            if self.sequence_match {
+                "match"
+            } else {
+                "DIFFERENT"
+            }
+        );
+        let _ = writeln!(out, "  truth:      {}", sequence(&self.truth_sequence));
+        let _ = writeln!(out, "  prediction: {}", sequence(&self.predicted_sequence));
+        let _ = writeln!(
+            out,
+            "dominant/reference: {} of {} sequential truth units agree ({} found)",
+            self.roles.agreed, self.roles.truth_units, self.roles.found
+        );
+        match &self.events {
+            Some(events) => {
+                let _ = writeln!(
+                    out,
+                    "events (grasp, release, place; ±{} s): precision {} ({} of {}), recall {} ({} of {})",
+                    EVENT_TOLERANCE_S,
+                    percent(events.precision),
+                    events.matched,
+                    events.predicted,
+                    percent(events.recall),
+                    events.matched,
+                    events.truth
+                );
+            }
+            None => {
+                let _ = writeln!(
+                    out,
+                    "events: not scored (the prediction has no events or primitives)"
+                );
+            }
+        }
+        out
+    }
+
+    /// The score as JSON.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).unwrap_or_default() + "\n"
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const TRUTH: &str = r#"{"units":[
+        {"start":0,"end":1,"mode":"idle"},
+        {"start":1,"end":3,"mode":"one_arm","left":"pan"},
+        {"start":3,"end":5,"mode":"sequential","right":"cover","left":"pan","dominant":"cover","reference":"pan"},
+        {"start":5,"end":6,"mode":"idle"}],
+      "events":[{"time":1,"kind":"grasp","hand":"left","object":"pan","on":null},
+                {"time":3,"kind":"approach","hand":"right","object":"cover","on":"pan"}]}"#;
+
+    #[test]
+    fn a_truth_scores_perfectly_against_itself() {
+        let truth = parse_timeline("t.json", TRUTH).unwrap();
+        let result = score(&truth, &truth);
+        assert_eq!(result.frame_accuracy, Some(1.0));
+        assert!(result.sequence_match);
+        assert_eq!(result.roles.agreed, 1);
+        let events = result.events.unwrap();
+        assert_eq!((events.truth, events.matched), (1, 1));
+    }
+
+    #[test]
+    fn primitives_count_as_events() {
+        let truth = parse_timeline("t.json", TRUTH).unwrap();
+        let prediction = parse_timeline(
+            "p.json",
+            r#"{"units":[{"start":0,"end":6,"mode":"one_arm","left":"pan"}],
+                "primitives":[{"time":1.2,"action":"grasp","hand":"left","object":"pan"},
+                              {"time":1.0,"action":"move","hand":"left","object":"pan","target":null}]}"#,
+        )
+        .unwrap();
+        let result = score(&prediction, &truth);
+        assert!(!result.sequence_match);
+        assert_eq!(result.roles.found, 0);
+        let events = result.events.unwrap();
+        assert_eq!((events.predicted, events.matched), (1, 1));
+        assert!(result.frame_accuracy.unwrap() < 0.6);
+    }
+
+    #[test]
+    fn bad_files_say_what_was_expected() {
+        let error = parse_timeline("p.json", "{\"unit\":[]}").unwrap_err();
+        assert_eq!(
+            error.to_string().split(';').next(),
+            Some("p.json: there is no \"units\" array")
+        );
+        let error = parse_timeline("p.json", r#"{"units":[{"start":0,"end":1,"mode":"both"}]}"#)
+            .unwrap_err();
+        assert!(error.to_string().contains("units[0] has the mode 'both'"));
+        let error = parse_timeline("p.json", "[1,").unwrap_err();
+        assert!(error.to_string().starts_with("p.json: line 1 column"));
+    }
+}

@@ -1,0 +1,1 @@
+//! Accuracy bars (in progress).
