@@ -231,7 +231,7 @@ pub fn score_scene(analysed: &Analysed) -> SceneScore {
         }
     }
 
-    let rests: Vec<(String, String, f64)> = graphs
+    let mut rests: Vec<(String, String, f64, [f64; 3])> = graphs
         .interactions
         .iter()
         .filter_map(|interaction| match interaction.kind {
@@ -241,10 +241,13 @@ pub fn score_scene(analysed: &Analysed) -> SceneScore {
                 node_name(object, graphs, sampled),
                 sampled.entities[background.index()].name.clone(),
                 sampled.clock.time(interaction.start),
+                interaction.relative_pose.translation.vector.into(),
             )),
             InteractionKind::HandObject { .. } => None,
         })
         .collect();
+    // Both hands of a synchronous carry see the same rest; it is one placement.
+    rests.dedup_by(|a, b| a.0 == b.0 && a.1 == b.1 && (a.2 - b.2).abs() < 1e-9);
     let tracked = |name: &str| sampled.entities.iter().any(|entity| entity.name == name);
     let placements: Vec<(&str, &str, f64)> = truth
         .events
@@ -258,7 +261,7 @@ pub fn score_scene(analysed: &Analysed) -> SceneScore {
                 .map(|on| (event.object.as_str(), on, event.time))
         })
         .collect();
-    let matches = |rest: &(String, String, f64), place: &(&str, &str, f64)| {
+    let matches = |rest: &(String, String, f64, [f64; 3]), place: &(&str, &str, f64)| {
         rest.0.split('+').any(|member| member == place.0)
             && rest.1 == place.1
             && (rest.2 - place.2).abs() <= PLACEMENT_TOLERANCE_S
@@ -280,7 +283,7 @@ pub fn score_scene(analysed: &Analysed) -> SceneScore {
             contacts.push((event.object.as_str(), on, event.time, end));
         }
     }
-    let during_contact = |rest: &(String, String, f64)| {
+    let during_contact = |rest: &(String, String, f64, [f64; 3])| {
         contacts.iter().any(|&(object, on, from, to)| {
             rest.0.split('+').any(|member| member == object)
                 && rest.1 == on
@@ -293,12 +296,34 @@ pub fn score_scene(analysed: &Analysed) -> SceneScore {
         .iter()
         .filter(|place| rests.iter().any(|rest| matches(rest, place)))
         .count();
-    score.spurious_placements = rests
+    let spurious: Vec<&(String, String, f64, [f64; 3])> = rests
         .iter()
         .filter(|rest| {
             !placements.iter().any(|place| matches(rest, place)) && !during_contact(rest)
         })
-        .count();
+        .collect();
+    if std::env::var_os("DUET_EVAL_SPURIOUS").is_some() {
+        for place in placements
+            .iter()
+            .filter(|place| !rests.iter().any(|rest| matches(rest, place)))
+        {
+            let near: Vec<String> = rests
+                .iter()
+                .filter(|rest| rest.0.split('+').any(|member| member == place.0))
+                .map(|rest| format!("{} on {} at {:.2}", rest.0, rest.1, rest.2))
+                .collect();
+            eprintln!(
+                "missed: {} on {} at {:.2} s; found for it: {near:?}",
+                place.0, place.1, place.2
+            );
+        }
+        for (object, background, time, [x, y, z]) in &spurious {
+            eprintln!(
+                "spurious: {object} on {background} at {time:.2} s, offset ({x:.3}, {y:.3}, {z:.3}) m"
+            );
+        }
+    }
+    score.spurious_placements = spurious.len();
     score
 }
 

@@ -46,7 +46,7 @@ fn transform(out: &mut Vec<u8>, stamp_ns: u64, parent: &str, child: &str, values
 }
 
 /// The benchmark file, written in memory with the `mcap` crate (zstd, default chunk size).
-pub fn recording() -> (Vec<u8>, usize) {
+fn recording() -> (Vec<u8>, usize) {
     let mut buffer = std::io::Cursor::new(Vec::new());
     let mut writer = mcap::WriteOptions::new()
         .compression(Some(mcap::Compression::Zstd))

@@ -234,6 +234,19 @@ fn column_order(file: &str, header: &csv::ByteRecord, line: u64) -> Result<[usiz
                 .expected(expected())
             })?;
     }
+    if let Some(twice) = names
+        .iter()
+        .enumerate()
+        .find(|(index, name)| names[..*index].contains(name))
+        .map(|(_, name)| name)
+    {
+        return Err(ReadError::new(
+            file,
+            Place::Line(line),
+            format!("the column '{twice}' appears twice"),
+        )
+        .expected(expected()));
+    }
     if let Some(extra) = names.iter().find(|name| !COLUMNS.contains(&name.as_str())) {
         return Err(
             ReadError::new(file, Place::Line(line), format!("unknown column '{extra}'"))

@@ -197,13 +197,47 @@ impl Recording {
 /// observation reported twice and are merged; farther apart they conflict.
 const DUPLICATE_AGREEMENT: f64 = 1e-3;
 
+/// Samples in fixed-size chunks: growing never copies, and the memory held is the samples plus
+/// at most one chunk per entity (a doubling `Vec` would hold up to twice the samples).
+#[derive(Debug, Default)]
+struct ChunkedSamples {
+    chunks: Vec<Vec<(f64, Pose)>>,
+}
+
+impl ChunkedSamples {
+    const CHUNK: usize = 4096;
+
+    fn push(&mut self, sample: (f64, Pose)) {
+        match self.chunks.last_mut() {
+            Some(chunk) if chunk.len() < Self::CHUNK => chunk.push(sample),
+            _ => {
+                let mut chunk = Vec::with_capacity(Self::CHUNK);
+                chunk.push(sample);
+                self.chunks.push(chunk);
+            }
+        }
+    }
+
+    fn len(&self) -> usize {
+        self.chunks.iter().map(Vec::len).sum()
+    }
+
+    fn into_vec(self) -> Vec<(f64, Pose)> {
+        let mut all = Vec::with_capacity(self.len());
+        for chunk in self.chunks {
+            all.extend(chunk);
+        }
+        all
+    }
+}
+
 /// Collects samples in any order and produces a [`Recording`].
 #[derive(Debug, Default)]
 pub struct RecordingBuilder {
     names: Vec<String>,
     by_name: BTreeMap<String, EntityId>,
     orientation_known: Vec<bool>,
-    samples: Vec<Vec<(f64, Pose)>>,
+    samples: Vec<ChunkedSamples>,
     warnings: Vec<Warning>,
     notes: Vec<String>,
 }
@@ -223,7 +257,7 @@ impl RecordingBuilder {
         self.names.push(name.to_owned());
         self.by_name.insert(name.to_owned(), id);
         self.orientation_known.push(true);
-        self.samples.push(Vec::new());
+        self.samples.push(ChunkedSamples::default());
         id
     }
 
@@ -276,7 +310,7 @@ impl RecordingBuilder {
 
     /// Total samples pushed so far.
     pub fn sample_count(&self) -> usize {
-        self.samples.iter().map(Vec::len).sum()
+        self.samples.iter().map(ChunkedSamples::len).sum()
     }
 
     /// Sorts each entity's samples by time, merges duplicate timestamps, and shifts time so the
@@ -301,7 +335,7 @@ impl RecordingBuilder {
         } = self;
         let origin = samples
             .iter()
-            .flat_map(|track| track.iter().map(|(time, _)| *time))
+            .flat_map(|track| track.chunks.iter().flatten().map(|(time, _)| *time))
             .fold(f64::INFINITY, f64::min);
         if !origin.is_finite() {
             return None;
@@ -309,7 +343,10 @@ impl RecordingBuilder {
         let mut duplicates_merged = 0;
         let mut duplicates_conflicting = 0;
         let mut tracks = Vec::with_capacity(samples.len());
-        for (index, mut raw) in samples.into_iter().enumerate() {
+        for (index, chunked) in samples.into_iter().enumerate() {
+            // One entity's samples at a time are made contiguous, so the peak is the chunks
+            // plus one entity's copy.
+            let mut raw = chunked.into_vec();
             // Stable: equal times keep file order, so the first report of an instant wins ties.
             raw.sort_by(|a, b| a.0.total_cmp(&b.0));
             let mut track = Track {

@@ -79,20 +79,24 @@ pub fn condition(recording: &Recording, params: &ConditioningParams) -> SampledR
         (Some(rate), _) => (rate, RateOrigin::Requested),
         (None, Some(rate)) => (rate, RateOrigin::Declared),
         (None, None) => (
-            estimate_rate(&filtered).unwrap_or(30.0),
+            estimate_rate(&recording.tracks, &filtered).unwrap_or(30.0),
             RateOrigin::Estimated,
         ),
     };
-    let duration = filtered
+    let duration = recording
+        .tracks
         .iter()
-        .filter_map(|track| track.times.last().copied())
+        .zip(&filtered)
+        .filter_map(|(track, kept)| kept.last().map(|&last| track.times[last as usize]))
         .fold(0.0, f64::max);
     let frames = (duration * rate_hz + TIME_EPSILON).floor() as usize + 1;
     let clock = Clock { rate_hz, frames };
 
     let mut tracks = Vec::with_capacity(filtered.len());
-    for (track, report) in filtered.iter().zip(&mut reports) {
-        let (sampled, gaps, interpolated) = resample(track, &clock, params.max_gap_s);
+    for ((track, kept), report) in recording.tracks.iter().zip(&filtered).zip(&mut reports) {
+        // One entity's kept samples at a time.
+        let (sampled, gaps, interpolated) =
+            resample(&select(track, kept), &clock, params.max_gap_s);
         report.gaps = gaps;
         report.interpolated_frames = interpolated;
         tracks.push(sampled);
@@ -119,41 +123,37 @@ pub fn condition(recording: &Recording, params: &ConditioningParams) -> SampledR
 /// rejected samples that agree with each other for [`RELOCATION_CONFIRM_S`] is taken back: the
 /// entity really is there now. Returns the kept samples, the number dropped, and the times of
 /// accepted relocations.
-fn drop_jumps(track: &Track, max_speed: f64) -> (Track, usize, Vec<f64>) {
-    let mut kept = Track {
-        times: Vec::with_capacity(track.len()),
-        poses: Vec::with_capacity(track.len()),
-    };
+fn drop_jumps(track: &Track, max_speed: f64) -> (Vec<u32>, usize, Vec<f64>) {
+    // Indices rather than copies: conditioning an hour of mocap must not hold the recording
+    // twice.
+    let mut kept: Vec<u32> = Vec::with_capacity(track.len());
     let mut pending: Vec<usize> = Vec::new();
     let mut dropped = 0;
     let mut relocations = Vec::new();
-    let speed = |i: usize, time: f64, pose: &Pose| {
-        let dt = (track.times[i] - time).abs().max(TIME_EPSILON);
-        (track.poses[i].translation.vector - pose.translation.vector).norm() / dt
+    let speed = |i: usize, j: usize| {
+        let dt = (track.times[i] - track.times[j]).abs().max(TIME_EPSILON);
+        (track.poses[i].translation.vector - track.poses[j].translation.vector).norm() / dt
     };
     for i in 0..track.len() {
-        let Some((&last_time, last_pose)) = kept.times.last().zip(kept.poses.last()) else {
+        let Some(&last) = kept.last() else {
             // Lock on only to a sample that its successor confirms, so that an outlier at the
             // very start does not become the reference for everything after it.
-            let confirmed =
-                i + 1 >= track.len() || speed(i + 1, track.times[i], &track.poses[i]) <= max_speed;
+            let confirmed = i + 1 >= track.len() || speed(i + 1, i) <= max_speed;
             if confirmed {
-                kept.times.push(track.times[i]);
-                kept.poses.push(track.poses[i]);
+                kept.push(i as u32);
             } else {
                 dropped += 1;
             }
             continue;
         };
-        if speed(i, last_time, last_pose) <= max_speed {
-            kept.times.push(track.times[i]);
-            kept.poses.push(track.poses[i]);
+        if speed(i, last as usize) <= max_speed {
+            kept.push(i as u32);
             pending.clear();
             continue;
         }
         dropped += 1;
         if let Some(&previous) = pending.last()
-            && speed(i, track.times[previous], &track.poses[previous]) > max_speed
+            && speed(i, previous) > max_speed
         {
             pending.clear();
         }
@@ -162,28 +162,32 @@ fn drop_jumps(track: &Track, max_speed: f64) -> (Track, usize, Vec<f64>) {
         if track.times[i] - track.times[first] >= RELOCATION_CONFIRM_S {
             relocations.push(track.times[first]);
             dropped -= pending.len();
-            for &index in &pending {
-                kept.times.push(track.times[index]);
-                kept.poses.push(track.poses[index]);
-            }
+            kept.extend(pending.iter().map(|&index| index as u32));
             pending.clear();
         }
     }
     (kept, dropped, relocations)
 }
 
+/// The samples of `track` at `indices`.
+fn select(track: &Track, indices: &[u32]) -> Track {
+    Track {
+        times: indices.iter().map(|&i| track.times[i as usize]).collect(),
+        poses: indices.iter().map(|&i| track.poses[i as usize]).collect(),
+    }
+}
+
 /// The median interval between consecutive samples over all entities, as a rate.
-fn estimate_rate(tracks: &[Track]) -> Option<f64> {
+fn estimate_rate(tracks: &[Track], kept: &[Vec<u32>]) -> Option<f64> {
     // A bounded sample of intervals per entity keeps this cheap on hour-long recordings.
     const PER_ENTITY: usize = 4096;
     let mut intervals: Vec<f64> = tracks
         .iter()
-        .flat_map(|track| {
-            track
-                .times
-                .windows(2)
+        .zip(kept)
+        .flat_map(|(track, kept)| {
+            kept.windows(2)
                 .take(PER_ENTITY)
-                .map(|pair| pair[1] - pair[0])
+                .map(|pair| track.times[pair[1] as usize] - track.times[pair[0] as usize])
         })
         .filter(|dt| *dt > TIME_EPSILON)
         .collect();

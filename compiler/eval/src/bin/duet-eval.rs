@@ -134,6 +134,22 @@ fn main() {
             score.spurious_placements
         );
     }
+    for noise in ["mocap", "markerless"] {
+        let mut total = SceneScore::default();
+        for (key, score) in &rows {
+            if key.ends_with(&format!(" {noise}")) {
+                total.add(score);
+            }
+        }
+        println!(
+            "| all | {noise} | {:.2} % | {}/{} ({:.1} %) | {} |",
+            100.0 * total.ho_accuracy(),
+            total.placements_found,
+            total.placements,
+            100.0 * total.placement_recall(),
+            total.spurious_placements
+        );
+    }
     if failures > 0 {
         std::process::exit(1);
     }

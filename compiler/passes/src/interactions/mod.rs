@@ -23,6 +23,7 @@
 
 mod params;
 pub mod signals;
+mod unity;
 pub mod window;
 
 use duet_ir::{
@@ -88,17 +89,39 @@ pub fn detect_interactions(sampled: &SampledRecording, params: &AnalysisParams) 
         }
     }
 
+    let manipulated: Vec<bool> = objects
+        .iter()
+        .map(|object| {
+            candidates
+                .iter()
+                .any(|candidate| candidate.object == *object)
+        })
+        .collect();
+    let attachments = unity::attachments(&signals, &objects, &manipulated, params, &timing);
     let mut unities: Vec<Unity> = Vec::new();
     let mut interactions = Vec::new();
     for side in Side::BOTH {
         let Some(hand) = hands[side as usize] else {
             continue;
         };
+        // A hold seen only as a dwell (no motion shared) right after the hand let go of
+        // something else is the hand resting where it put that thing down, not a new grasp.
+        let moved = |c: &Candidate| c.peak_mi >= params.mi_threshold_bits;
         let mine: Vec<&Candidate> = candidates
             .iter()
             .filter(|candidate| candidate.side == side)
+            .filter(|candidate| {
+                moved(candidate)
+                    || !candidates.iter().any(|other| {
+                        other.side == side
+                            && other.object != candidate.object
+                            && moved(other)
+                            && other.start < candidate.start
+                            && other.end + timing.reach >= candidate.start
+                    })
+            })
             .collect();
-        let assigned = assign_per_frame(&mine, &signals, params, frames, &mut unities);
+        let assigned = assign_per_frame(&mine, &attachments, frames, &mut unities);
         for (node, start, end) in runs_of(&assigned) {
             if end - start < timing.min_interaction {
                 continue;
@@ -323,6 +346,37 @@ fn analyse_pair(
     })
 }
 
+/// Runs of frames where `test` is true, at least `min_len` long; frames where it is unknown
+/// (`None`: data missing) continue a run when no more than `max_gap` of them follow each other.
+fn runs_bridging(
+    frames: usize,
+    test: impl Fn(usize) -> Option<bool>,
+    min_len: usize,
+    max_gap: usize,
+) -> Vec<(usize, usize)> {
+    let mut runs = Vec::new();
+    let mut start: Option<usize> = None;
+    let mut last_true = 0;
+    for k in 0..=frames {
+        let verdict = if k < frames { test(k) } else { Some(false) };
+        match verdict {
+            Some(true) => {
+                start.get_or_insert(k);
+                last_true = k;
+            }
+            None if start.is_some() && k - last_true <= max_gap => {}
+            Some(false) | None => {
+                if let Some(from) = start.take()
+                    && last_true + 1 - from >= min_len
+                {
+                    runs.push((from, last_true + 1));
+                }
+            }
+        }
+    }
+    runs
+}
+
 /// Runs of frames where `test` holds, at least `min_len` long.
 fn runs_where(frames: usize, test: impl Fn(usize) -> bool, min_len: usize) -> Vec<(usize, usize)> {
     let mut runs = Vec::new();
@@ -357,15 +411,14 @@ fn dwell_seeds(
     // Both at rest: a hand waiting beside an object that is being moved (a spoon stirring in
     // the cup it holds) does not hold that object.
     let resting = |k: usize| {
-        f64::from(distance[k]) <= params.contact_distance_m
-            && hand
-                .speed(k, timing.speed_half, rate)
-                .is_some_and(|speed| speed <= hand_rest)
-            && object
-                .speed(k, timing.speed_half, rate)
-                .is_some_and(|speed| speed <= object_rest)
+        let close = distance[k]
+            .is_finite()
+            .then(|| f64::from(distance[k]) <= params.contact_distance_m)?;
+        let hand_still = hand.speed(k, timing.speed_half, rate)? <= hand_rest;
+        let object_still = object.speed(k, timing.speed_half, rate)? <= object_rest;
+        Some(close && hand_still && object_still)
     };
-    runs_where(hand.len(), resting, timing.dwell)
+    runs_bridging(hand.len(), resting, timing.dwell, timing.max_occlusion)
         .into_iter()
         .filter(|&(start, _)| {
             // A reach towards the object ends here: in the second before, the hand moved and
@@ -431,89 +484,51 @@ fn grow(
     (from, to)
 }
 
-/// What each frame's hand manipulates: the candidate with the highest peak MI, joined into a
-/// unity with the other candidates that move rigidly with it.
+/// What each frame's hand manipulates: the candidate with the highest peak MI, or the unity
+/// of the objects attached to it.
 fn assign_per_frame(
     candidates: &[&Candidate],
-    signals: &[EntitySignals],
-    params: &AnalysisParams,
+    attachments: &[unity::Attachment],
     frames: usize,
     unities: &mut Vec<Unity>,
 ) -> Vec<Option<Node>> {
     let mut assigned = vec![None; frames];
-    // Frames where several candidates overlap are resolved once per distinct overlap.
-    let mut cuts: Vec<usize> = candidates.iter().flat_map(|c| [c.start, c.end]).collect();
+    // Each stretch between two boundaries (of a candidate or an attachment) is resolved once.
+    let mut cuts: Vec<usize> = candidates
+        .iter()
+        .flat_map(|c| [c.start, c.end])
+        .chain(
+            attachments
+                .iter()
+                .flat_map(|attachment| [attachment.start, attachment.end]),
+        )
+        .filter(|&cut| cut <= frames)
+        .collect();
     cuts.sort_unstable();
     cuts.dedup();
     for pair in cuts.windows(2) {
         let (start, end) = (pair[0], pair[1]);
-        let mut active: Vec<&Candidate> = candidates
+        let best = candidates
             .iter()
             .copied()
             .filter(|c| c.start <= start && c.end >= end)
-            .collect();
-        if active.is_empty() {
-            continue;
-        }
-        active.sort_by(|a, b| {
-            b.peak_mi
-                .total_cmp(&a.peak_mi)
-                .then(a.object.cmp(&b.object))
-        });
-        let best = active[0];
-        let mut members: Vec<EntityId> = vec![best.object];
-        for other in &active[1..] {
-            if moves_rigidly_with(
-                &signals[best.object.index()],
-                &signals[other.object.index()],
-                start,
-                end,
-                params,
-            ) {
-                members.push(other.object);
-            }
-        }
+            .max_by(|a, b| {
+                a.peak_mi
+                    .total_cmp(&b.peak_mi)
+                    .then(b.object.cmp(&a.object))
+            });
+        let Some(best) = best else { continue };
+        let (members, co_information) = unity::component(best.object, start, end, attachments);
         let node = if members.len() == 1 {
             Node::Object(best.object)
         } else {
-            members.sort_unstable();
-            Node::Unity(intern_unity(unities, members, best.peak_mi))
+            Node::Unity(intern_unity(unities, members, co_information))
         };
         for slot in &mut assigned[start..end] {
             *slot = Some(node);
         }
     }
     assigned
-}
-
-/// Whether two objects keep their relative position while at least one of them moves.
-fn moves_rigidly_with(
-    a: &EntitySignals,
-    b: &EntitySignals,
-    start: usize,
-    end: usize,
-    params: &AnalysisParams,
-) -> bool {
-    let offsets: Vec<Option<Vector3<f64>>> = (start..end)
-        .map(|k| Some(b.position[k]? - a.position[k]?))
-        .collect();
-    let Some(reference) = median_of(&offsets) else {
-        return false;
-    };
-    let steady = offsets
-        .iter()
-        .flatten()
-        .all(|offset| (offset - reference).norm() <= params.hold_tolerance_m);
-    let moved = match (
-        a.position[start..end].iter().flatten().next(),
-        a.position[start..end].iter().flatten().last(),
-    ) {
-        (Some(first), Some(last)) => (last - first).norm() >= params.reach_m,
-        _ => false,
-    };
-    // Co-information I(h; a; b) = I(a; b) − I(a; b | h) > 0: a and b carry the same information
-    // about the hand exactly when they keep their places relative to each other as it moves.
-    steady && moved
 }
 
 fn intern_unity(
@@ -654,10 +669,13 @@ fn rests_on(
         // Only the nearest other object can be the support: while a cup descends onto its
         // plate, its distance to a far object barely changes, and that must not pass for rest.
         let mut nearest: Option<(f64, EntityId, EntityId)> = None;
-        for &member in members {
-            let Some(position) = signals[member.index()].position[k] else {
-                continue;
-            };
+        // A unity rests through its lowest member (the tray, not the jug standing on it).
+        let base = members
+            .iter()
+            .copied()
+            .filter_map(|member| signals[member.index()].position[k].map(|p| (p, member)))
+            .min_by(|a, b| a.0.z.total_cmp(&b.0.z));
+        if let Some((position, member)) = base {
             for &background in objects {
                 if members.contains(&background) {
                     continue;
@@ -687,6 +705,26 @@ fn rests_on(
             )
             .map(|_| background)
         });
+    }
+    // A short lapse (noise, an occlusion) inside a rest does not split it in two.
+    let mut lapse_start = None;
+    for k in 0..support.len() {
+        match support[k] {
+            None => {
+                lapse_start.get_or_insert(k);
+            }
+            Some(background) => {
+                if let Some(from) = lapse_start.take()
+                    && from > 0
+                    && support[from - 1] == Some(background)
+                    && k - from <= timing.max_occlusion
+                {
+                    for slot in &mut support[from..k] {
+                        *slot = Some(background);
+                    }
+                }
+            }
+        }
     }
     let mut out = Vec::new();
     let mut k = 0;
@@ -754,29 +792,54 @@ fn steady_distance(
 ) -> Option<f64> {
     let steady_std = params.rest_distance_std_m + 2.0 * noise;
     let to = (k + length).min(a.len());
-    let first = b.position[k..to].iter().flatten().next()?;
-    let last = b.position[k..to].iter().flatten().last()?;
-    if (last - first).norm() > 2.0 * steady_std {
+    // The support stays where it is (every sample near the first: a spoon circling in a cup
+    // ends where it began, but is not a support).
+    let first = *b.position[k..to].iter().flatten().next()?;
+    if b.position[k..to]
+        .iter()
+        .flatten()
+        .any(|p| (p - first).norm() > 2.0 * steady_std)
+    {
         return None;
     }
-    let mut count = 0usize;
-    let mut sum = 0.0;
-    let (mut low, mut high) = (f64::INFINITY, f64::NEG_INFINITY);
+    // Least-squares line through the distance over the window: a support holds the distance
+    // still, so the line's drift over the window must be small, and so must the scatter about
+    // it (its entropy). The drift, not the range, tells the last centimetres of a slow
+    // descent from rest even under centimetre noise.
+    let (mut count, mut st, mut stt, mut sd, mut sdd, mut std_) = (0usize, 0.0, 0.0, 0.0, 0.0, 0.0);
+    let mut offset = Vector3::zeros();
     for frame in k..to {
         if let (Some(pa), Some(pb)) = (a.position[frame], b.position[frame]) {
             let distance = (pa - pb).norm();
+            let t = (frame - k) as f64;
             count += 1;
-            sum += distance;
-            low = low.min(distance);
-            high = high.max(distance);
+            st += t;
+            stt += t * t;
+            sd += distance;
+            sdd += distance * distance;
+            std_ += t * distance;
+            offset += pa - pb;
         }
     }
-    if count * 2 < length.min(to - k).max(1) || count == 0 {
+    if count * 2 < length.min(to - k).max(1) || count < 3 {
         return None;
     }
-    let mean = sum / count as f64;
-    // The range, not the spread: a placement's last centimetres of descent must not pass for
-    // rest. For a Gaussian the range of n samples is about 4σ, so the bound is 4 × the
-    // steadiness in standard deviations.
-    (mean <= params.object_object_distance_m && high - low <= 4.0 * steady_std).then_some(mean)
+    let n = count as f64;
+    let mean = sd / n;
+    // On or in the support, not beside it: within reach horizontally and not below it (world
+    // z is up). Two things standing side by side on the table keep their distance too.
+    let offset = offset / n;
+    if offset.xy().norm() > params.rest_horizontal_m || offset.z < -params.rest_below_m {
+        return None;
+    }
+    let var_t = stt / n - (st / n).powi(2);
+    let var_d = (sdd / n - mean * mean).max(0.0);
+    let cov = std_ / n - (st / n) * mean;
+    let slope = if var_t > 0.0 { cov / var_t } else { 0.0 };
+    let drift = slope.abs() * (to - k - 1).max(1) as f64;
+    let scatter = (var_d - slope * slope * var_t).max(0.0).sqrt();
+    // The noise alone moves a fitted line's end by about σ √(12 / n).
+    let drift_allowed = 2.0 * params.rest_distance_std_m + 2.0 * noise * (12.0 / n).sqrt();
+    (mean <= params.object_object_distance_m && drift <= drift_allowed && scatter <= steady_std)
+        .then_some(mean)
 }

@@ -36,6 +36,11 @@ pub struct AnalysisParams {
     pub reach_m: f64,
     /// Largest centre distance between an object and what it rests on (m).
     pub object_object_distance_m: f64,
+    /// Largest horizontal offset of an object's centre from its support's (m): an object
+    /// beside another is not on it.
+    pub rest_horizontal_m: f64,
+    /// How far an object's centre may sit below its support's and still rest on or in it (m).
+    pub rest_below_m: f64,
     /// Window over which a placed object's distance to its support must stay steady (s),
     /// looking forward from the placement.
     pub rest_window_s: f64,
@@ -62,8 +67,10 @@ impl Default for AnalysisParams {
             contact_distance_m: 0.15,
             reach_m: 0.10,
             object_object_distance_m: 0.35,
+            rest_horizontal_m: 0.2,
+            rest_below_m: 0.03,
             rest_window_s: 0.8,
-            rest_distance_std_m: 0.004,
+            rest_distance_std_m: 0.006,
             min_interaction_s: 0.15,
         }
     }
@@ -110,6 +117,8 @@ named_parameters!(
     contact_distance_m,
     reach_m,
     object_object_distance_m,
+    rest_horizontal_m,
+    rest_below_m,
     rest_window_s,
     rest_distance_std_m,
     min_interaction_s,

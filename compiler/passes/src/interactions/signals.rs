@@ -49,11 +49,15 @@ impl EntitySignals {
         self.position.is_empty()
     }
 
-    /// Speed at frame `k` (m/s), from the positions `half` frames either side.
+    /// Speed at frame `k` (m/s), from the observed positions nearest to `half` frames either
+    /// side (a dropped sample at the end of the span does not hide the speed).
     pub fn speed(&self, k: usize, half: usize, rate_hz: f64) -> Option<f64> {
-        let from = k.saturating_sub(half);
-        let to = (k + half).min(self.len().saturating_sub(1));
-        if to <= from {
+        let last = self.len().checked_sub(1)?;
+        let from = (k.saturating_sub(half)..=k).find(|&i| self.position[i].is_some())?;
+        let to = (k..=(k + half).min(last))
+            .rev()
+            .find(|&i| self.position[i].is_some())?;
+        if to <= from || to - from < half.max(1) {
             return None;
         }
         let (a, b) = (self.position[from]?, self.position[to]?);
@@ -121,13 +125,16 @@ pub fn running_median(values: &[Option<Vector3<f64>>], length: usize) -> Vec<Opt
     out
 }
 
-/// Robust standard deviation of `raw − filtered` over all axes (1.4826 × the median absolute
-/// residual, which is the standard deviation for Gaussian noise and ignores outliers).
+/// Robust estimate of the standard deviation of white position noise: the median absolute
+/// second difference x[k] − (x[k−1] + x[k+1]) / 2 over all axes, which is √1.5 σ for white
+/// noise, scaled by 1.4826 / √1.5. Smooth motion barely contributes at mocap rates, and the
+/// median ignores outliers and the fast moments. (`filtered` is unused: the residual about a
+/// short running median underestimates the noise, since the median is often the sample.)
 pub fn noise_estimate(raw: &[Option<Vector3<f64>>], filtered: &[Option<Vector3<f64>>]) -> f64 {
+    let _ = filtered;
     let mut residuals: Vec<f64> = raw
-        .iter()
-        .zip(filtered)
-        .filter_map(|(raw, filtered)| Some((*raw)? - (*filtered)?))
+        .windows(3)
+        .filter_map(|triple| Some(triple[1]? - (triple[0]? + triple[2]?) / 2.0))
         .flat_map(|residual| [residual.x.abs(), residual.y.abs(), residual.z.abs()])
         .collect();
     if residuals.is_empty() {
@@ -135,7 +142,7 @@ pub fn noise_estimate(raw: &[Option<Vector3<f64>>], filtered: &[Option<Vector3<f
     }
     let middle = residuals.len() / 2;
     let (_, median, _) = residuals.select_nth_unstable_by(middle, f64::total_cmp);
-    1.4826 * *median
+    1.4826 * *median / 1.5f64.sqrt()
 }
 
 /// Per-axis median of the values in `range` that are present.
