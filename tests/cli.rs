@@ -368,3 +368,97 @@ fn synth_lists_writes_and_rejects() {
         bad.stderr
     );
 }
+
+#[test]
+fn compile_emits_the_scene_timeline() {
+    let run = duet(&["compile", "examples/demos/pan_cover.csv", "--emit", "scene"]);
+    assert_eq!(run.status, 0, "{}", run.stderr);
+    let again = duet(&["compile", "examples/demos/pan_cover.csv", "--emit", "scene"]);
+    assert_eq!(
+        run.stdout, again.stdout,
+        "the same recording gives the same bytes"
+    );
+    let value: serde_json::Value = serde_json::from_str(&run.stdout).expect("json");
+    let runs = value["runs"].as_array().expect("runs");
+    // The runs tile the recording.
+    assert_eq!(runs[0]["start_frame"], 0);
+    assert_eq!(runs.last().expect("a run")["end_frame"], value["frames"]);
+    for pair in runs.windows(2) {
+        assert_eq!(pair[0]["end_frame"], pair[1]["start_frame"]);
+    }
+    // The demonstration's story is in the graphs: the left hand holds the pan on the cooker
+    // while the right hand brings the cover, which comes to rest on the pan.
+    let edges = |side: &str| -> Vec<(String, String, String)> {
+        runs.iter()
+            .flat_map(|run| run[side]["edges"].as_array().cloned().unwrap_or_default())
+            .map(|edge| {
+                let text = |key: &str| edge[key].as_str().unwrap_or_default().to_owned();
+                (text("from"), text("to"), text("relation"))
+            })
+            .collect()
+    };
+    let left = edges("left");
+    let right = edges("right");
+    for expected in [
+        ("left_hand", "pan", "moves"),
+        ("left_hand", "pan", "holds"),
+        ("pan", "cooker", "rests_on"),
+    ] {
+        assert!(
+            left.iter()
+                .any(|(a, b, c)| (a.as_str(), b.as_str(), c.as_str()) == expected),
+            "left lacks {expected:?}: {left:?}"
+        );
+    }
+    for expected in [
+        ("right_hand", "cover", "moves"),
+        ("cover", "pan", "rests_on"),
+    ] {
+        assert!(
+            right
+                .iter()
+                .any(|(a, b, c)| (a.as_str(), b.as_str(), c.as_str()) == expected),
+            "right lacks {expected:?}: {right:?}"
+        );
+    }
+    let ho = runs
+        .iter()
+        .flat_map(|run| run["left"]["edges"].as_array().cloned().unwrap_or_default())
+        .find(|edge| edge["relation"] == "moves")
+        .expect("a moving edge");
+    assert!(
+        ho["mi_bits"].as_f64().expect("mi") > 1.0,
+        "HO edges carry their mutual information"
+    );
+    assert_eq!(ho["pose"].as_array().expect("pose").len(), 7);
+}
+
+#[test]
+fn the_manifest_tunes_the_analysis() {
+    let scratch = std::env::temp_dir().join(format!("duet-analysis-{}", std::process::id()));
+    std::fs::create_dir_all(&scratch).expect("scratch folder");
+    let recording = scratch.join("pan_cover.csv");
+    std::fs::copy(root().join("examples/demos/pan_cover.csv"), &recording).expect("copy");
+    let manifest = std::fs::read_to_string(root().join("examples/demos/pan_cover.scene.toml"))
+        .expect("manifest");
+    // Demand more shared information than any motion carries and a dwell longer than the
+    // demonstration: nothing is grasped.
+    std::fs::write(
+        scratch.join("pan_cover.scene.toml"),
+        format!("{manifest}\n[analysis]\nmi_threshold_bits = 100.0\ndwell_s = 100.0\n"),
+    )
+    .expect("write manifest");
+    let run = duet(&["compile", &recording.to_string_lossy()]);
+    assert_eq!(run.status, 0, "{}", run.stderr);
+    assert!(
+        !run.stdout.contains("\"relation\""),
+        "no edge at all:\n{}",
+        run.stdout
+    );
+    let default = duet(&["compile", "examples/demos/pan_cover.csv"]);
+    assert!(
+        default.stdout.contains("\"relation\": \"moves\""),
+        "with the defaults there are grasps"
+    );
+    let _ = std::fs::remove_dir_all(&scratch);
+}

@@ -87,6 +87,7 @@ fn summarise(loaded: &Loaded) -> Summary {
         sampled,
         scene,
         manifest_path,
+        ..
     } = loaded;
     let entities = recording
         .entities

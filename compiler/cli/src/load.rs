@@ -6,11 +6,11 @@
 use std::fs;
 use std::path::{Path, PathBuf};
 
-use duet_frontend::manifest::{self, ManifestFile};
+use duet_frontend::manifest::{self, CONDITIONING_KEYS, ManifestFile};
 use duet_frontend::scene::{self, HandOverrides, SceneReport};
 use duet_frontend::{Format, Place, ReadError, ReadOptions, detect_format};
 use duet_ir::{Recording, SampledRecording};
-use duet_passes::{ConditioningParams, condition};
+use duet_passes::{AnalysisParams, ConditioningParams, condition};
 
 use crate::RecordingArgs;
 
@@ -24,6 +24,9 @@ pub struct Loaded {
     pub scene: SceneReport,
     /// The manifest used, if any.
     pub manifest_path: Option<String>,
+    /// The interaction-analysis parameters in force (defaults, then the manifest's
+    /// `[analysis]`).
+    pub analysis: AnalysisParams,
 }
 
 /// Reads the recording named by `args`.
@@ -37,6 +40,19 @@ pub fn load(args: &RecordingArgs) -> Result<Loaded, ReadError> {
         Some(manifest) => manifest.length_unit()?,
         None => None,
     };
+    let mut analysis_params = AnalysisParams::default();
+    if let Some(manifest) = &manifest {
+        let valid: Vec<&str> = CONDITIONING_KEYS
+            .iter()
+            .chain(AnalysisParams::NAMES)
+            .copied()
+            .collect();
+        manifest.check_analysis_keys(&valid)?;
+        for (name, value) in &manifest.manifest.analysis.values {
+            // Conditioning keys are not analysis parameters; `set` ignores them.
+            analysis_params.set(name, *value.get_ref());
+        }
+    }
     let mut options = ReadOptions {
         length_unit,
         frame: args.frame.clone(),
@@ -88,17 +104,17 @@ pub fn load(args: &RecordingArgs) -> Result<Loaded, ReadError> {
     let params = ConditioningParams {
         // A KIT take's --rate is its frame rate, which is already the declared rate.
         rate_hz: if metadata.is_dir() {
-            analysis.rate_hz
+            analysis.rate_hz()
         } else {
-            args.rate.or(analysis.rate_hz)
+            args.rate.or(analysis.rate_hz())
         },
         max_gap_s: args
             .max_gap
-            .or(analysis.max_gap_s)
+            .or(analysis.max_gap_s())
             .unwrap_or(defaults.max_gap_s),
         max_speed_m_per_s: args
             .max_speed
-            .or(analysis.max_speed_m_per_s)
+            .or(analysis.max_speed_m_per_s())
             .unwrap_or(defaults.max_speed_m_per_s),
     };
     check_positive(&display, "--rate", params.rate_hz)?;
@@ -117,6 +133,7 @@ pub fn load(args: &RecordingArgs) -> Result<Loaded, ReadError> {
         sampled,
         scene,
         manifest_path: manifest.map(|manifest| manifest.file),
+        analysis: analysis_params,
     })
 }
 

@@ -4,6 +4,7 @@
 //! and sets the exit status (1 for bad input). The commands live in their own modules; all
 //! file IO of the program happens in [`load`] and in the commands' output code.
 
+mod compile;
 mod inspect;
 mod load;
 mod score;
@@ -30,6 +31,17 @@ enum Command {
         /// Print JSON instead of text.
         #[arg(long)]
         json: bool,
+    },
+    /// Compile a recording: today to its scene-graph timeline (`--emit scene`).
+    Compile {
+        #[command(flatten)]
+        recording: RecordingArgs,
+        /// What to write.
+        #[arg(long, value_enum, default_value = "scene")]
+        emit: compile::Emit,
+        /// Write here instead of standard output.
+        #[arg(short = 'o', long = "output", value_name = "FILE")]
+        output: Option<std::path::PathBuf>,
     },
     /// Generate a synthetic demonstration with its scene manifest and ground truth.
     Synth(synth::SynthArgs),
@@ -82,6 +94,11 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Inspect { recording, json } => inspect::run(recording, *json),
+        Command::Compile {
+            recording,
+            emit,
+            output,
+        } => compile::run(recording, *emit, output.as_deref()),
         Command::Synth(args) => return synth::exit(synth::run(args)),
         Command::Score {
             prediction,

@@ -106,16 +106,43 @@ pub struct Robot {
     pub host: Option<String>,
 }
 
-/// `[analysis]`: parameter overrides. Each is in physical units; `None` keeps the default.
+/// `[analysis]`: parameter overrides by name, each a number in the physical unit its name
+/// ends with (`_s`, `_m`, `_bits`, `_m_per_s`, `_hz`).
+///
+/// The frontend knows only the conditioning parameters ([`CONDITIONING_KEYS`]); the names of
+/// the analysis passes' parameters belong to those passes, so the driver checks the rest with
+/// [`ManifestFile::check_analysis_keys`], which reports an unknown name at its line with the
+/// closest valid one.
 #[derive(Debug, Clone, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(transparent)]
 pub struct Analysis {
-    /// Rate of the uniform clock, Hz (default: the recording's native rate).
-    pub rate_hz: Option<f64>,
+    /// Every override, by name.
+    pub values: BTreeMap<String, Spanned<f64>>,
+}
+
+/// The `[analysis]` keys that conditioning reads.
+pub const CONDITIONING_KEYS: &[&str] = &["rate_hz", "max_gap_s", "max_speed_m_per_s"];
+
+impl Analysis {
+    /// The override of `name`, if the manifest sets it.
+    pub fn get(&self, name: &str) -> Option<f64> {
+        self.values.get(name).map(|value| *value.get_ref())
+    }
+
+    /// Rate of the uniform clock, Hz.
+    pub fn rate_hz(&self) -> Option<f64> {
+        self.get("rate_hz")
+    }
+
     /// Longest gap that is still interpolated, seconds.
-    pub max_gap_s: Option<f64>,
+    pub fn max_gap_s(&self) -> Option<f64> {
+        self.get("max_gap_s")
+    }
+
     /// Fastest plausible motion of any entity, metres per second.
-    pub max_speed_m_per_s: Option<f64>,
+    pub fn max_speed_m_per_s(&self) -> Option<f64> {
+        self.get("max_speed_m_per_s")
+    }
 }
 
 /// A manifest together with its text, so that spans can be turned into line numbers.
@@ -138,6 +165,24 @@ impl ManifestFile {
     /// An error at the line of `span`.
     pub fn error_at(&self, span: &Range<usize>, message: impl Into<String>) -> ReadError {
         ReadError::new(self.file.clone(), Place::Line(self.line_of(span)), message)
+    }
+
+    /// Checks that every `[analysis]` key is one of `valid` (the conditioning keys and those
+    /// of the analysis passes); an unknown key is an error at its line naming the closest.
+    pub fn check_analysis_keys(&self, valid: &[&str]) -> Result<(), ReadError> {
+        for (key, value) in &self.manifest.analysis.values {
+            if valid.contains(&key.as_str()) {
+                continue;
+            }
+            let mut expected = format!("one of {}", valid.join(", "));
+            if let Some(closest) = crate::suggest::closest(key, valid.iter().copied()) {
+                expected.push_str(&format!(" (did you mean '{closest}'?)"));
+            }
+            return Err(self
+                .error_at(&value.span(), format!("unknown key '{key}' in [analysis]"))
+                .expected(expected));
+        }
+        Ok(())
     }
 
     /// The length unit, if the manifest gives one.
@@ -178,7 +223,6 @@ const TABLE_KEYS: &[(&str, &[&str])] = &[
     ("objects", &["ignore", "aliases"]),
     ("robots", &["arm_x", "arm_y"]),
     ("robot", &["position", "yaw_deg", "host"]),
-    ("analysis", &["rate_hz", "max_gap_s", "max_speed_m_per_s"]),
 ];
 
 fn toml_error(file: &str, text: &str, error: &toml::de::Error) -> ReadError {
@@ -225,21 +269,22 @@ fn toml_error(file: &str, text: &str, error: &toml::de::Error) -> ReadError {
 
 fn check_values(parsed: &ManifestFile) -> Result<(), ReadError> {
     parsed.length_unit()?;
-    let analysis = &parsed.manifest.analysis;
-    for (key, value) in [
-        ("rate_hz", analysis.rate_hz),
-        ("max_gap_s", analysis.max_gap_s),
-        ("max_speed_m_per_s", analysis.max_speed_m_per_s),
-    ] {
-        if let Some(value) = value
-            && !(value.is_finite() && value > 0.0)
-        {
+    for (key, value) in &parsed.manifest.analysis.values {
+        let value = *value.get_ref();
+        // Every analysis parameter is a length, a time, a rate or an amount of information:
+        // none is negative, and the conditioning ones must be positive.
+        let positive = CONDITIONING_KEYS.contains(&key.as_str());
+        if !(value.is_finite() && (value > 0.0 || (!positive && value == 0.0))) {
             return Err(ReadError::new(
                 parsed.file.clone(),
                 Place::Key(format!("[analysis] {key}")),
                 format!("{value} is not allowed"),
             )
-            .expected("a positive number"));
+            .expected(if positive {
+                "a positive number"
+            } else {
+                "a number ≥ 0"
+            }));
         }
     }
     for (arm, robot) in [
@@ -307,7 +352,7 @@ max_gap_s = 0.3
         assert_eq!(parsed.length_unit().unwrap(), Some(LengthUnit::Millimetres));
         assert_eq!(manifest.objects.aliases["obj_17"].get_ref(), "cup");
         assert_eq!(manifest.robots.arm_x.as_ref().unwrap().yaw_deg, 90.0);
-        assert_eq!(manifest.analysis.max_gap_s, Some(0.3));
+        assert_eq!(manifest.analysis.max_gap_s(), Some(0.3));
     }
 
     #[test]
@@ -322,7 +367,8 @@ max_gap_s = 0.3
             error.to_string(),
             "s.toml:1: unknown table 'hand'; expected one of hands, units, objects, robots, analysis (did you mean 'hands'?)"
         );
-        let error = parse("s.toml", "[analysis]\nmax_gap = 1.0\n").unwrap_err();
+        let parsed = parse("s.toml", "[analysis]\nmax_gap = 1.0\n").unwrap();
+        let error = parsed.check_analysis_keys(CONDITIONING_KEYS).unwrap_err();
         assert!(
             error.to_string().contains("did you mean 'max_gap_s'?"),
             "{error}"

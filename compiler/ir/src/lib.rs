@@ -26,4 +26,4 @@ pub use scene::{
     Edge, HandGraph, Interaction, InteractionKind, Node, PairSeries, Relation, SceneGraphs,
     SceneRun, Side, Unity, UnityId,
 };
-pub use validate::{ValidationError, validate_recording, validate_sampled};
+pub use validate::{ValidationError, validate_recording, validate_sampled, validate_scene};

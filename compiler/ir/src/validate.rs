@@ -5,6 +5,7 @@
 
 use crate::recording::{Recording, Role};
 use crate::sampled::SampledRecording;
+use crate::scene::{InteractionKind, Node, SceneGraphs};
 
 /// An IR invariant that does not hold.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -48,6 +49,9 @@ pub enum ValidationError {
     /// The sampled clock is not usable.
     #[error("clock: {0}")]
     Clock(&'static str),
+    /// The scene graphs break a rule.
+    #[error("scene graphs: {0}")]
+    Scene(String),
 }
 
 /// Checks a [`Recording`]: parallel tables, unique names, at most one entity per hand, and
@@ -136,6 +140,91 @@ pub fn validate_sampled(sampled: &SampledRecording) -> Result<(), ValidationErro
                     time: sampled.clock.time(frame),
                     problem: "observed position is not finite",
                 });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Checks [`SceneGraphs`] against the recording they were built from: the runs tile the
+/// frames in order, every interaction lies within them, every node names an entity that exists
+/// (objects are objects, unities exist and have at least two members), and every OO edge hangs
+/// off an object its hand manipulates.
+pub fn validate_scene(
+    scene: &SceneGraphs,
+    sampled: &SampledRecording,
+) -> Result<(), ValidationError> {
+    let bad = |message: String| Err(ValidationError::Scene(message));
+    if scene.frames != sampled.clock.frames {
+        return bad(format!(
+            "{} frames, but the clock has {}",
+            scene.frames, sampled.clock.frames
+        ));
+    }
+    let mut next = 0;
+    for run in &scene.runs {
+        if run.start != next || run.end <= run.start {
+            return bad(format!(
+                "run {}..{} does not follow frame {next}",
+                run.start, run.end
+            ));
+        }
+        next = run.end;
+    }
+    if next != scene.frames {
+        return bad(format!(
+            "the runs end at frame {next}, not {}",
+            scene.frames
+        ));
+    }
+    let node_ok = |node: Node| match node {
+        Node::Hand(_) => true,
+        Node::Object(id) => sampled
+            .entities
+            .get(id.index())
+            .is_some_and(|entity| entity.role == Role::Object),
+        Node::Unity(unity) => scene.unities.get(unity.0 as usize).is_some_and(|unity| {
+            unity.members.len() >= 2
+                && unity.members.iter().all(|id| {
+                    sampled
+                        .entities
+                        .get(id.index())
+                        .is_some_and(|e| e.role == Role::Object)
+                })
+        }),
+    };
+    for interaction in &scene.interactions {
+        if interaction.start >= interaction.end || interaction.end > scene.frames {
+            return bad(format!(
+                "interaction {:?} spans {}..{}",
+                interaction.kind, interaction.start, interaction.end
+            ));
+        }
+        let nodes: Vec<Node> = match interaction.kind {
+            InteractionKind::HandObject { object, .. } => vec![object],
+            InteractionKind::ObjectObject {
+                object, background, ..
+            } => vec![object, Node::Object(background)],
+        };
+        if let Some(node) = nodes.into_iter().find(|node| !node_ok(*node)) {
+            return bad(format!(
+                "interaction {:?} names {node:?}, which is not an object of the recording",
+                interaction.kind
+            ));
+        }
+    }
+    for run in &scene.runs {
+        for graph in [&run.right, &run.left] {
+            let hand = graph.nodes().find(|node| matches!(node, Node::Hand(_)));
+            for (from, to, edge) in graph.all_edges() {
+                if !edge.relation.is_hand_object()
+                    && !hand.is_some_and(|hand| graph.contains_edge(hand, from))
+                {
+                    return bad(format!(
+                        "frames {}..{}: {from:?} rests on {to:?} but no hand manipulates it",
+                        run.start, run.end
+                    ));
+                }
             }
         }
     }

@@ -1,110 +1,78 @@
-//! Prints the accuracy of interaction detection on the synthetic sweep, per scenario and
-//! noise profile: the table in the book's chapter "How interactions are detected".
+//! Prints the accuracy of interaction detection on the synthetic sweep: per scenario and noise
+//! profile, or, with `--sweep`, as one parameter varies. These are the tables in the book's
+//! chapter "How interactions are detected".
 //!
-//! `cargo run --release -p duet-eval --bin duet-eval -- [--seeds N] [--verbose]`
+//! ```text
+//! cargo run --release -p duet-eval -- [--seeds N] [--scenario NAME] [--set NAME=VALUE]…
+//!                                     [--sweep NAME=V1,V2,…] [--verbose] [--debug]
+//! ```
+//! `DUET_EVAL_SPURIOUS=1` lists every missed placement and spurious object–object interaction.
 
-use duet_eval::{SceneScore, run_case, score_scene, sweep};
+use duet_eval::{Analysed, SceneScore, node_name, run_case, score_scene, sweep};
 use duet_passes::AnalysisParams;
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    let seeds: u64 = args
-        .iter()
-        .position(|arg| arg == "--seeds")
-        .and_then(|index| args.get(index + 1))
+    let value_of = |flag: &str| {
+        args.iter()
+            .position(|arg| arg == flag)
+            .and_then(|index| args.get(index + 1))
+    };
+    let seeds: u64 = value_of("--seeds")
         .and_then(|value| value.parse().ok())
         .unwrap_or(2);
     let verbose = args.iter().any(|arg| arg == "--verbose");
-    let only: Option<&String> = args
-        .iter()
-        .position(|arg| arg == "--scenario")
-        .and_then(|index| args.get(index + 1));
-    let seed_list: Vec<u64> = (1..=seeds).collect();
+    let debug = args.iter().any(|arg| arg == "--debug");
+    let only = value_of("--scenario");
     let mut params = AnalysisParams::default();
     for pair in args.windows(2).filter(|pair| pair[0] == "--set") {
-        let parsed = pair[1]
-            .split_once('=')
-            .and_then(|(name, value)| Some((name, value.parse::<f64>().ok()?)));
-        match parsed {
+        match parse_setting(&pair[1]) {
             Some((name, value)) if params.set(name, value) => {}
-            _ => {
-                eprintln!(
-                    "error: --set {}: expected NAME=VALUE with NAME one of {}",
-                    pair[1],
-                    AnalysisParams::NAMES.join(", ")
-                );
-                std::process::exit(2);
-            }
+            _ => usage(&pair[1]),
         }
     }
+    let seed_list: Vec<u64> = (1..=seeds).collect();
+
+    if let Some(spec) = value_of("--sweep") {
+        let Some((name, values)) = spec.split_once('=') else {
+            usage(spec)
+        };
+        println!(
+            "| {name} | HO mocap | HO markerless | placements mocap | placements markerless | spurious OO (total, worst demo) |"
+        );
+        println!("|---|---|---|---|---|---|");
+        for value in values.split(',') {
+            let Ok(value) = value.parse::<f64>() else {
+                usage(spec)
+            };
+            let mut varied = params;
+            if !varied.set(name, value) {
+                usage(spec);
+            }
+            let (totals, worst) = run(&seed_list, only, &varied, false, false);
+            let [mocap, markerless] = totals;
+            println!(
+                "| {value} | {:.2} % | {:.2} % | {:.1} % | {:.1} % | {}, {} |",
+                100.0 * mocap.ho_accuracy(),
+                100.0 * markerless.ho_accuracy(),
+                100.0 * mocap.placement_recall(),
+                100.0 * markerless.placement_recall(),
+                mocap.spurious_placements + markerless.spurious_placements,
+                worst
+            );
+        }
+        return;
+    }
+
     let mut rows: Vec<(String, SceneScore)> = Vec::new();
-    let mut failures = 0;
-    let mut stdout = std::io::stdout().lock();
-    let _ = &mut stdout;
     for case in sweep(&seed_list) {
         if only.is_some_and(|scenario| scenario != case.scenario) {
             continue;
         }
-        let analysed = match run_case(&case, &params) {
-            Ok(analysed) => analysed,
-            Err(error) => {
-                eprintln!("error: {error}");
-                failures += 1;
-                continue;
-            }
-        };
+        let analysed = analyse(&case, &params);
         let score = score_scene(&analysed);
-        if args.iter().any(|arg| arg == "--debug") {
-            println!("== {}", case.label());
-            for unit in &analysed.demo.truth().units {
-                println!(
-                    "  truth {:7.3}-{:7.3} {:?} r={:?} l={:?} dom={:?} ref={:?}",
-                    unit.start,
-                    unit.end,
-                    unit.mode,
-                    unit.right,
-                    unit.left,
-                    unit.dominant,
-                    unit.reference
-                );
-            }
-            for event in &analysed.demo.truth().events {
-                println!(
-                    "  event {:7.3} {} {:?} {} on={:?}",
-                    event.time, event.kind, event.hand, event.object, event.on
-                );
-            }
-            for interaction in &analysed.graphs.interactions {
-                let t = |k: usize| analysed.sampled.clock.time(k);
-                let what = match interaction.kind {
-                    duet_ir::InteractionKind::HandObject { hand, object } => format!(
-                        "{} -> {}",
-                        hand.as_str(),
-                        duet_eval::node_name(object, &analysed.graphs, &analysed.sampled)
-                    ),
-                    duet_ir::InteractionKind::ObjectObject {
-                        hand,
-                        object,
-                        background,
-                    } => format!(
-                        "{}: {} rests on {}",
-                        hand.as_str(),
-                        duet_eval::node_name(object, &analysed.graphs, &analysed.sampled),
-                        analysed.sampled.entities[background.index()].name
-                    ),
-                };
-                println!(
-                    "  found {:7.3}-{:7.3} {what} mi={:?} holds={:?}",
-                    t(interaction.start),
-                    t(interaction.end),
-                    interaction.mi_bits.map(|mi| (mi * 100.0).round() / 100.0),
-                    interaction
-                        .holds
-                        .iter()
-                        .map(|(a, b)| (t(*a), t(*b)))
-                        .collect::<Vec<_>>()
-                );
-            }
+        if debug {
+            print_debug(&case.label(), &analysed);
         }
         if verbose {
             println!(
@@ -136,10 +104,11 @@ fn main() {
     }
     for noise in ["mocap", "markerless"] {
         let mut total = SceneScore::default();
-        for (key, score) in &rows {
-            if key.ends_with(&format!(" {noise}")) {
-                total.add(score);
-            }
+        for (_, score) in rows
+            .iter()
+            .filter(|(key, _)| key.ends_with(&format!(" {noise}")))
+        {
+            total.add(score);
         }
         println!(
             "| all | {noise} | {:.2} % | {}/{} ({:.1} %) | {} |",
@@ -150,7 +119,102 @@ fn main() {
             total.spurious_placements
         );
     }
-    if failures > 0 {
-        std::process::exit(1);
+}
+
+/// The totals per noise profile (mocap, markerless) and the most spurious OO in one demo.
+fn run(
+    seeds: &[u64],
+    only: Option<&String>,
+    params: &AnalysisParams,
+    verbose: bool,
+    debug: bool,
+) -> ([SceneScore; 2], usize) {
+    let mut totals = [SceneScore::default(), SceneScore::default()];
+    let mut worst = 0;
+    for case in sweep(seeds) {
+        if only.is_some_and(|scenario| scenario != case.scenario) {
+            continue;
+        }
+        let analysed = analyse(&case, params);
+        if debug {
+            print_debug(&case.label(), &analysed);
+        }
+        let score = score_scene(&analysed);
+        if verbose {
+            println!("{} {:.4}", case.label(), score.ho_accuracy());
+        }
+        worst = worst.max(score.spurious_placements);
+        totals[usize::from(case.noise == duet_synth::Noise::Markerless)].add(&score);
+    }
+    (totals, worst)
+}
+
+fn analyse(case: &duet_eval::Case, params: &AnalysisParams) -> Analysed {
+    match run_case(case, params) {
+        Ok(analysed) => analysed,
+        Err(error) => {
+            eprintln!("error: {error}");
+            std::process::exit(1);
+        }
+    }
+}
+
+fn parse_setting(text: &str) -> Option<(&str, f64)> {
+    let (name, value) = text.split_once('=')?;
+    Some((name, value.parse().ok()?))
+}
+
+fn usage(what: &str) -> ! {
+    eprintln!(
+        "error: '{what}': expected NAME=VALUE (--set) or NAME=V1,V2,… (--sweep) with NAME one of {}",
+        AnalysisParams::NAMES.join(", ")
+    );
+    std::process::exit(2);
+}
+
+fn print_debug(label: &str, analysed: &Analysed) {
+    println!("== {label}");
+    let truth = analysed.demo.truth();
+    for unit in &truth.units {
+        println!(
+            "  truth {:7.3}-{:7.3} {:?} r={:?} l={:?} dom={:?} ref={:?}",
+            unit.start, unit.end, unit.mode, unit.right, unit.left, unit.dominant, unit.reference
+        );
+    }
+    for event in &truth.events {
+        println!(
+            "  event {:7.3} {} {:?} {} on={:?}",
+            event.time, event.kind, event.hand, event.object, event.on
+        );
+    }
+    let time = |k: usize| analysed.sampled.clock.time(k);
+    for interaction in &analysed.graphs.interactions {
+        let name = |node| node_name(node, &analysed.graphs, &analysed.sampled);
+        let what = match interaction.kind {
+            duet_ir::InteractionKind::HandObject { hand, object } => {
+                format!("{} -> {}", hand.as_str(), name(object))
+            }
+            duet_ir::InteractionKind::ObjectObject {
+                hand,
+                object,
+                background,
+            } => format!(
+                "{}: {} rests on {}",
+                hand.as_str(),
+                name(object),
+                analysed.sampled.entities[background.index()].name
+            ),
+        };
+        println!(
+            "  found {:7.3}-{:7.3} {what} mi={:?} holds={:?}",
+            time(interaction.start),
+            time(interaction.end),
+            interaction.mi_bits.map(|mi| (mi * 100.0).round() / 100.0),
+            interaction
+                .holds
+                .iter()
+                .map(|(a, b)| (time(*a), time(*b)))
+                .collect::<Vec<_>>()
+        );
     }
 }

@@ -89,15 +89,21 @@ pub fn detect_interactions(sampled: &SampledRecording, params: &AnalysisParams) 
         }
     }
 
-    let manipulated: Vec<bool> = objects
+    // Per object, the frames where some hand may hold it: only there can it be part of a unity.
+    let held: Vec<Vec<bool>> = objects
         .iter()
         .map(|object| {
-            candidates
+            let mut mask = vec![false; frames];
+            for candidate in candidates
                 .iter()
-                .any(|candidate| candidate.object == *object)
+                .filter(|candidate| candidate.object == *object)
+            {
+                mask[candidate.start..candidate.end.min(frames)].fill(true);
+            }
+            mask
         })
         .collect();
-    let attachments = unity::attachments(&signals, &objects, &manipulated, params, &timing);
+    let attachments = unity::attachments(&signals, &objects, &held, params, &timing);
     let mut unities: Vec<Unity> = Vec::new();
     let mut interactions = Vec::new();
     for side in Side::BOTH {
@@ -264,7 +270,14 @@ fn analyse_pair(
     // The relative position mixes both positions' noise with the hand's rotation noise times
     // the lever arm; it gets its own running median, and the thresholds widen with the noise
     // measured on it, so one set of parameters serves mocap and markerless data alike.
-    let raw_relative = relative_positions(hand, object);
+    // Only where the two are close can they interact; elsewhere the relative position is not
+    // needed, and leaving it out keeps the running median off most frames of a long recording.
+    let mut raw_relative = relative_positions(hand, object);
+    for (k, slot) in raw_relative.iter_mut().enumerate() {
+        if !near(k) {
+            *slot = None;
+        }
+    }
     let relative = running_median(&raw_relative, timing.median | 1);
     let noise = timing.filtered_noise(
         noise_estimate(&raw_relative, &relative).max(hand.noise_m.hypot(object.noise_m)),

@@ -67,7 +67,7 @@ impl Default for AnalysisParams {
             contact_distance_m: 0.15,
             reach_m: 0.10,
             object_object_distance_m: 0.35,
-            rest_horizontal_m: 0.2,
+            rest_horizontal_m: 0.15,
             rest_below_m: 0.03,
             rest_window_s: 0.8,
             rest_distance_std_m: 0.006,

@@ -103,24 +103,44 @@ pub fn running_median(values: &[Option<Vector3<f64>>], length: usize) -> Vec<Opt
     if half == 0 {
         return values.to_vec();
     }
-    let mut window: Vec<f64> = Vec::with_capacity(length);
+    // One sorted window per axis, updated by one insertion and one removal per frame: the cost
+    // per frame is the window's length in moves, with no selection from scratch.
+    let mut windows: [Vec<f64>; 3] = std::array::from_fn(|_| Vec::with_capacity(length + 1));
+    let insert = |window: &mut Vec<f64>, value: f64| {
+        let at = window.partition_point(|probe| probe.total_cmp(&value).is_lt());
+        window.insert(at, value);
+    };
+    let remove = |window: &mut Vec<f64>, value: f64| {
+        let at = window.partition_point(|probe| probe.total_cmp(&value).is_lt());
+        if window
+            .get(at)
+            .is_some_and(|found| found.total_cmp(&value).is_eq())
+        {
+            window.remove(at);
+        }
+    };
+    for value in values.iter().take(half).flatten() {
+        for (axis, window) in windows.iter_mut().enumerate() {
+            insert(window, value[axis]);
+        }
+    }
     let mut out = Vec::with_capacity(values.len());
     for k in 0..values.len() {
-        if values[k].is_none() {
-            out.push(None);
-            continue;
+        if let Some(Some(entering)) = values.get(k + half) {
+            for (axis, window) in windows.iter_mut().enumerate() {
+                insert(window, entering[axis]);
+            }
         }
-        let from = k.saturating_sub(half);
-        let to = (k + half + 1).min(values.len());
-        let mut median = Vector3::zeros();
-        for axis in 0..3 {
-            window.clear();
-            window.extend(values[from..to].iter().flatten().map(|value| value[axis]));
-            let middle = window.len() / 2;
-            let (_, value, _) = window.select_nth_unstable_by(middle, f64::total_cmp);
-            median[axis] = *value;
+        if k > half
+            && let Some(leaving) = values[k - half - 1]
+        {
+            for (axis, window) in windows.iter_mut().enumerate() {
+                remove(window, leaving[axis]);
+            }
         }
-        out.push(Some(median));
+        out.push(
+            values[k].map(|_| Vector3::from_fn(|axis, _| windows[axis][windows[axis].len() / 2])),
+        );
     }
     out
 }

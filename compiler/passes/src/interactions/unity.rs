@@ -16,9 +16,6 @@ use super::signals::{EntitySignals, median_of, noise_estimate, running_median};
 use super::window::{PrefixMoments, additive_mutual_information};
 use super::{AnalysisParams, Timing, grow, runs_where};
 
-/// An attachment allows this fraction of a grasp's drift (`hold_tolerance_m`).
-const ATTACHMENT_TOLERANCE_FACTOR: f64 = 0.5;
-
 /// Two objects attached over `start..end`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Attachment {
@@ -34,27 +31,26 @@ pub struct Attachment {
     pub peak_mi: f64,
 }
 
-/// Every attachment among `objects` that are ever manipulated (`manipulated[i]` for
-/// `objects[i]`) and ever within `object_object_distance_m` of each other.
+/// Every attachment among `objects` while one of the two may be held (`held[i][k]` for
+/// `objects[i]` at frame k) and they are within `object_object_distance_m` of each other.
 pub fn attachments(
     signals: &[EntitySignals],
     objects: &[EntityId],
-    manipulated: &[bool],
+    held: &[Vec<bool>],
     params: &AnalysisParams,
     timing: &Timing,
 ) -> Vec<Attachment> {
     let mut found = Vec::new();
     for (i, &a) in objects.iter().enumerate() {
         for (j, &b) in objects.iter().enumerate().skip(i + 1) {
-            // A unity is moved by a hand: at least one of the two is grasped at some time.
-            if !(manipulated[i] || manipulated[j]) {
-                continue;
-            }
+            // A unity is moved by a hand: only frames where one of the two is held count.
+            let relevant = |k: usize| held[i][k] || held[j][k];
             found.extend(attached(
                 &signals[a.index()],
                 &signals[b.index()],
                 a,
                 b,
+                relevant,
                 params,
                 timing,
             ));
@@ -68,12 +64,13 @@ fn attached(
     second: &EntitySignals,
     a: EntityId,
     b: EntityId,
+    relevant: impl Fn(usize) -> bool,
     params: &AnalysisParams,
     timing: &Timing,
 ) -> Vec<Attachment> {
     let frames = first.len();
     let near = |k: usize| match (first.position[k], second.position[k]) {
-        (Some(p), Some(q)) => (q - p).norm() <= params.object_object_distance_m,
+        (Some(p), Some(q)) => relevant(k) && (q - p).norm() <= params.object_object_distance_m,
         _ => false,
     };
     if !(0..frames).any(near) {
@@ -82,6 +79,9 @@ fn attached(
     // b's position in a's frame (world axes when a's rotation is unknown).
     let raw: Vec<Option<Vector3<f64>>> = (0..frames)
         .map(|k| {
+            if !near(k) {
+                return None;
+            }
             let offset = second.position[k]? - first.position[k]?;
             Some(first.rotation[k].map_or(offset, |rotation| {
                 rotation.inverse_transform_vector(&offset)
@@ -92,9 +92,7 @@ fn attached(
     let noise = timing
         .filtered_noise(noise_estimate(&raw, &offset).max(first.noise_m.hypot(second.noise_m)));
     let floor = params.noise_floor_m.max(noise);
-    // Attached parts keep their offset to within the noise; two objects that two hands lift
-    // together only roughly keep theirs.
-    let tolerance = ATTACHMENT_TOLERANCE_FACTOR * params.hold_tolerance_m + 3.0 * noise;
+    let tolerance = params.hold_tolerance_m + 3.0 * noise;
     let masked: Vec<Option<Vector3<f64>>> = second
         .position
         .iter()
@@ -125,6 +123,8 @@ fn attached(
         })
         .collect();
     let mut out: Vec<Attachment> = Vec::new();
+    // Twice the grasp threshold: two hands can lift two objects alike for a moment (a cup and a
+    // bottle picked up together), so an attachment needs the stronger evidence.
     for (start, end) in runs_where(
         frames,
         |k| mi[k] >= 2.0 * params.mi_threshold_bits,

@@ -1,0 +1,213 @@
+//! `duet compile`: a recording through the passes to an output. Today the one output is the
+//! scene-graph timeline (`--emit scene`); plans and their backends come with the later passes.
+//!
+//! The scene timeline is JSON, run-length compressed: one record per run of frames over which
+//! both hands' graphs stay the same, with each graph's nodes and edges (relation, mutual
+//! information, relative pose). Keys come in a fixed order and numbers are rounded, so the
+//! same recording gives the same bytes.
+
+use std::io::Write as _;
+
+use duet_frontend::{Place, ReadError};
+use duet_ir::{HandGraph, Node, SampledRecording, SceneGraphs, Side};
+use duet_passes::detect_interactions;
+use serde::Serialize;
+
+use crate::RecordingArgs;
+use crate::load::load;
+
+/// What `duet compile` writes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Emit {
+    /// The per-frame scene graphs of both hands, run-length compressed (JSON).
+    Scene,
+}
+
+/// Runs `duet compile`.
+pub fn run(
+    args: &RecordingArgs,
+    emit: Emit,
+    output: Option<&std::path::Path>,
+) -> Result<(), ReadError> {
+    let loaded = load(args)?;
+    let source = args.path.display().to_string();
+    let scene = detect_interactions(&loaded.sampled, &loaded.analysis);
+    if let Err(error) = duet_ir::validate_scene(&scene, &loaded.sampled) {
+        return Err(ReadError::new(
+            &source,
+            Place::File,
+            format!("internal error: {error}"),
+        ));
+    }
+    let text = match emit {
+        Emit::Scene => scene_json(&source, &scene, &loaded.sampled),
+    };
+    match output {
+        Some(path) => std::fs::write(path, &text).map_err(|error| {
+            ReadError::new(
+                path.display().to_string(),
+                Place::File,
+                format!("cannot write: {error}"),
+            )
+        })?,
+        // A closed pipe (`duet compile x | head`) is not an error of the recording.
+        None => drop(std::io::stdout().write_all(text.as_bytes())),
+    }
+    let (interactions, runs) = (scene.interactions.len(), scene.runs.len());
+    eprintln!(
+        "{source}: {interactions} interactions in {runs} runs of identical scene graphs{}",
+        output.map_or(String::new(), |path| format!(
+            ", written to {}",
+            path.display()
+        ))
+    );
+    Ok(())
+}
+
+#[derive(Serialize)]
+struct SceneFile<'a> {
+    source: &'a str,
+    rate_hz: f64,
+    frames: usize,
+    duration_s: f64,
+    hands: Hands,
+    unities: Vec<UnityRecord>,
+    runs: Vec<RunRecord>,
+}
+
+#[derive(Serialize)]
+struct Hands {
+    right: Option<String>,
+    left: Option<String>,
+}
+
+#[derive(Serialize)]
+struct UnityRecord {
+    name: String,
+    members: Vec<String>,
+    co_information_bits: f64,
+}
+
+#[derive(Serialize)]
+struct RunRecord {
+    start: f64,
+    end: f64,
+    start_frame: usize,
+    end_frame: usize,
+    right: GraphRecord,
+    left: GraphRecord,
+}
+
+#[derive(Serialize)]
+struct GraphRecord {
+    nodes: Vec<String>,
+    edges: Vec<EdgeRecord>,
+}
+
+#[derive(Serialize)]
+struct EdgeRecord {
+    from: String,
+    to: String,
+    relation: &'static str,
+    mi_bits: Option<f64>,
+    /// Tail pose in the tip's frame: x, y, z (m), qx, qy, qz, qw.
+    pose: [f64; 7],
+}
+
+fn fixed(value: f64) -> f64 {
+    let rounded = (value * 1e6).round() / 1e6;
+    if rounded == 0.0 { 0.0 } else { rounded }
+}
+
+/// The name of a node: the hand's entity, an object's name, or a unity's members joined by
+/// `+` in alphabetical order (the truth files' convention).
+fn node_name(node: Node, scene: &SceneGraphs, sampled: &SampledRecording) -> String {
+    match node {
+        Node::Hand(side) => scene.hand(side).map_or_else(
+            || side.as_str().to_owned(),
+            |id| sampled.entities[id.index()].name.clone(),
+        ),
+        Node::Object(id) => sampled.entities[id.index()].name.clone(),
+        Node::Unity(unity) => unity_name(&scene.unities[unity.0 as usize].members, sampled),
+    }
+}
+
+fn unity_name(members: &[duet_ir::EntityId], sampled: &SampledRecording) -> String {
+    let mut names: Vec<&str> = members
+        .iter()
+        .map(|id| sampled.entities[id.index()].name.as_str())
+        .collect();
+    names.sort_unstable();
+    names.join("+")
+}
+
+fn graph_record(graph: &HandGraph, scene: &SceneGraphs, sampled: &SampledRecording) -> GraphRecord {
+    GraphRecord {
+        nodes: graph
+            .nodes()
+            .map(|node| node_name(node, scene, sampled))
+            .collect(),
+        edges: graph
+            .all_edges()
+            .map(|(from, to, edge)| {
+                let t = edge.relative_pose.translation.vector;
+                let q = edge.relative_pose.rotation.quaternion().coords;
+                EdgeRecord {
+                    from: node_name(from, scene, sampled),
+                    to: node_name(to, scene, sampled),
+                    relation: edge.relation.as_str(),
+                    mi_bits: edge.mi_bits.map(fixed),
+                    pose: [t.x, t.y, t.z, q.x, q.y, q.z, q.w].map(fixed),
+                }
+            })
+            .collect(),
+    }
+}
+
+fn scene_json(source: &str, scene: &SceneGraphs, sampled: &SampledRecording) -> String {
+    let time =
+        |frame: usize| fixed(frame.min(scene.frames.saturating_sub(1)) as f64 / scene.rate_hz);
+    let hand = |side: Side| {
+        scene
+            .hand(side)
+            .map(|id| sampled.entities[id.index()].name.clone())
+    };
+    let file = SceneFile {
+        source,
+        rate_hz: fixed(scene.rate_hz),
+        frames: scene.frames,
+        duration_s: fixed(sampled.duration_s()),
+        hands: Hands {
+            right: hand(Side::Right),
+            left: hand(Side::Left),
+        },
+        unities: scene
+            .unities
+            .iter()
+            .map(|unity| UnityRecord {
+                name: unity_name(&unity.members, sampled),
+                members: unity
+                    .members
+                    .iter()
+                    .map(|id| sampled.entities[id.index()].name.clone())
+                    .collect(),
+                co_information_bits: fixed(unity.co_information_bits),
+            })
+            .collect(),
+        runs: scene
+            .runs
+            .iter()
+            .map(|run| RunRecord {
+                start: time(run.start),
+                end: time(run.end),
+                start_frame: run.start,
+                end_frame: run.end,
+                right: graph_record(&run.right, scene, sampled),
+                left: graph_record(&run.left, scene, sampled),
+            })
+            .collect(),
+    };
+    let mut text = serde_json::to_string_pretty(&file).unwrap_or_default();
+    text.push('\n');
+    text
+}

@@ -1,0 +1,40 @@
+//! Speed of interaction detection on the benchmark recording (10 min at 120 Hz, 2 hands + 20
+//! objects, 1.58 M poses), and its independence of the window length. Target: ≤ 2 s on one
+//! core.
+//!
+//! `cargo bench -p duet-eval --bench analysis`
+
+// A benchmark whose input cannot be generated has nothing to measure.
+#![allow(clippy::expect_used)]
+
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use duet_passes::{AnalysisParams, ConditioningParams, condition, detect_interactions};
+
+fn analysis(c: &mut Criterion) {
+    let params = duet_synth::Params {
+        scenario: "bench".into(),
+        bench: Some((600.0, 20)),
+        rate_hz: 120.0,
+        ..duet_synth::Params::default()
+    };
+    let demo = duet_synth::generate(&params).expect("the benchmark recording generates");
+    let sampled = condition(&demo.recording(), &ConditioningParams::default());
+    let mut group = c.benchmark_group("analysis");
+    group.sample_size(10);
+    for window_s in [0.25, 0.5, 1.0, 2.0] {
+        let analysis = AnalysisParams {
+            window_s,
+            ..AnalysisParams::default()
+        };
+        group.bench_function(
+            format!("detect_interactions_10min_120hz_22_entities_window_{window_s}s"),
+            |b| b.iter(|| detect_interactions(black_box(&sampled), &analysis)),
+        );
+    }
+    group.finish();
+}
+
+criterion_group!(benches, analysis);
+criterion_main!(benches);
