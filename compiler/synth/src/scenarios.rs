@@ -417,10 +417,10 @@ fn box_cotransport(rng: &mut Random) -> Script {
     let left = seq(vec![
         vec![
             Act::Pause(0.4, 0.8),
-            reach("box"),
+            pre_reach("box"),
             Act::Wait("right_grasped"),
         ],
-        vec![Act::Pause(0.3, 0.6), Act::Grasp],
+        vec![Act::Pause(0.1, 0.3), reach("box"), Act::Grasp],
         joint,
         vec![
             Act::Pause(0.1, 0.3),

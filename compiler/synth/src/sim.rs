@@ -955,7 +955,9 @@ impl Interpreter<'_> {
             Act::Release => {
                 let held = self.held(hand)?;
                 self.release(hand, held, t);
-                t + self.rng.uniform(0.12, 0.25)
+                // The hand leaves as it opens: one resting at the object after letting go
+                // could not be told from one still holding it.
+                t + self.rng.uniform(0.0, 0.05)
             }
             Act::Retreat => {
                 let start = self.pose(hand, t);
