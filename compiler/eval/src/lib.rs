@@ -62,10 +62,15 @@ impl Case {
 
 /// Every scenario × noise (mocap, markerless) × rate (30, 60, 120 Hz) × mirroring, for `seeds`.
 pub fn sweep(seeds: &[u64]) -> Vec<Case> {
+    sweep_at(seeds, &[30.0, 60.0, 120.0])
+}
+
+/// Every scenario × noise (mocap, markerless) × one of `rates` × mirroring, for `seeds`.
+pub fn sweep_at(seeds: &[u64], rates: &[f64]) -> Vec<Case> {
     let mut cases = Vec::new();
     for info in &duet_synth::scenarios::SCENARIOS {
         for noise in [Noise::Mocap, Noise::Markerless] {
-            for rate_hz in [30.0, 60.0, 120.0] {
+            for &rate_hz in rates {
                 for mirror in [false, true] {
                     for &seed in seeds {
                         cases.push(Case {

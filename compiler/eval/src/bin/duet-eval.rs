@@ -4,11 +4,11 @@
 //!
 //! ```text
 //! cargo run --release -p duet-eval -- [--seeds N] [--scenario NAME] [--set NAME=VALUE]…
-//!                                     [--sweep NAME=V1,V2,…] [--verbose] [--debug]
+//!                                     [--sweep NAME=V1,V2,…] [--rates R1,R2,…] [--verbose] [--debug]
 //! ```
 //! `DUET_EVAL_SPURIOUS=1` lists every missed placement and spurious object–object interaction.
 
-use duet_eval::{Analysed, SceneScore, node_name, run_case, score_scene, sweep};
+use duet_eval::{Analysed, Case, SceneScore, node_name, run_case, score_scene, sweep_at};
 use duet_passes::AnalysisParams;
 
 fn main() {
@@ -32,6 +32,14 @@ fn main() {
         }
     }
     let seed_list: Vec<u64> = (1..=seeds).collect();
+    let rates: Vec<f64> = value_of("--rates")
+        .map(|list| {
+            list.split(',')
+                .filter_map(|rate| rate.parse().ok())
+                .collect()
+        })
+        .unwrap_or_else(|| vec![30.0, 60.0, 120.0]);
+    let sweep = |seeds: &[u64]| -> Vec<Case> { sweep_at(seeds, &rates) };
 
     if let Some(spec) = value_of("--sweep") {
         let Some((name, values)) = spec.split_once('=') else {
@@ -49,7 +57,7 @@ fn main() {
             if !varied.set(name, value) {
                 usage(spec);
             }
-            let (totals, worst) = run(&seed_list, only, &varied, false, false);
+            let (totals, worst) = run(&sweep(&seed_list), only, &varied, false, false);
             let [mocap, markerless] = totals;
             println!(
                 "| {value} | {:.2} % | {:.2} % | {:.1} % | {:.1} % | {}, {} |",
@@ -123,7 +131,7 @@ fn main() {
 
 /// The totals per noise profile (mocap, markerless) and the most spurious OO in one demo.
 fn run(
-    seeds: &[u64],
+    cases: &[Case],
     only: Option<&String>,
     params: &AnalysisParams,
     verbose: bool,
@@ -131,11 +139,11 @@ fn run(
 ) -> ([SceneScore; 2], usize) {
     let mut totals = [SceneScore::default(), SceneScore::default()];
     let mut worst = 0;
-    for case in sweep(seeds) {
+    for case in cases {
         if only.is_some_and(|scenario| scenario != case.scenario) {
             continue;
         }
-        let analysed = analyse(&case, params);
+        let analysed = analyse(case, params);
         if debug {
             print_debug(&case.label(), &analysed);
         }
