@@ -202,3 +202,47 @@ fn no_edge_is_invented_across_a_long_gap() {
         "the grasp before the gap is still found, up to the gap: {grasps:?}, gap {hole:?}"
     );
 }
+
+/// Coordination (issue "Coordination modes…", in progress): the bars already held. With mocap
+/// noise the collapsed mode sequence matches the truth in ≥ 97 % of demonstrations, frame-wise
+/// modes are ≥ 97 % right, and every sequential unit found has the right dominant and reference
+/// object; with markerless noise frame-wise modes are ≥ 93 % right. (The markerless sequence bar
+/// of 90 % is not met yet: see the book's chapter on coordination.)
+#[test]
+fn coordination_meets_the_bars_it_holds() {
+    let params = AnalysisParams::default();
+    let (mut sequences, mut demos) = ([0usize; 2], [0usize; 2]);
+    let (mut frames_right, mut frames) = ([0.0f64; 2], [0usize; 2]);
+    let (mut found, mut agreed) = (0, 0);
+    for case in sweep(&[1, 2]) {
+        let analysed = run_case(&case, &params).expect("generates");
+        let score = duet_eval::score_coordination(&analysed);
+        let slot = usize::from(case.noise == Noise::Markerless);
+        demos[slot] += 1;
+        sequences[slot] += usize::from(score.sequence_match);
+        frames[slot] += score.frames_scored;
+        frames_right[slot] += score.frame_accuracy.unwrap_or(0.0) * score.frames_scored as f64;
+        found += score.roles.found;
+        agreed += score.roles.agreed;
+    }
+    let sequence_rate = sequences[0] as f64 / demos[0] as f64;
+    let frame_rate = |slot: usize| frames_right[slot] / frames[slot] as f64;
+    assert!(
+        sequence_rate >= 0.97,
+        "mocap mode sequences right: {sequence_rate:.4}"
+    );
+    assert!(
+        frame_rate(0) >= 0.97,
+        "mocap frame-wise modes: {:.4}",
+        frame_rate(0)
+    );
+    assert!(
+        frame_rate(1) >= 0.93,
+        "markerless frame-wise modes: {:.4}",
+        frame_rate(1)
+    );
+    assert!(
+        found > 0 && agreed == found,
+        "dominant and reference right in {agreed} of {found} sequential units"
+    );
+}

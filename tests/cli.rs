@@ -462,3 +462,62 @@ fn the_manifest_tunes_the_analysis() {
     );
     let _ = std::fs::remove_dir_all(&scratch);
 }
+
+#[test]
+fn the_compiled_timeline_scores_against_the_truth() {
+    let scratch = std::env::temp_dir().join(format!("duet-timeline-{}", std::process::id()));
+    std::fs::create_dir_all(&scratch).expect("scratch folder");
+    let prediction = scratch.join("pan_cover.timeline.json");
+    let run = duet(&[
+        "compile",
+        "examples/demos/pan_cover.csv",
+        "--emit",
+        "timeline",
+        "-o",
+        &prediction.to_string_lossy(),
+    ]);
+    assert_eq!(run.status, 0, "{}", run.stderr);
+    let text = std::fs::read_to_string(&prediction).expect("timeline written");
+    let value: serde_json::Value = serde_json::from_str(&text).expect("json");
+    let modes: Vec<&str> = value["units"]
+        .as_array()
+        .expect("units")
+        .iter()
+        .filter_map(|unit| unit["mode"].as_str())
+        .collect();
+    assert_eq!(
+        modes,
+        [
+            "idle",
+            "one_arm",
+            "uncoordinated",
+            "sequential",
+            "one_arm",
+            "idle"
+        ],
+        "{text}"
+    );
+    let sequential = value["units"]
+        .as_array()
+        .expect("units")
+        .iter()
+        .find(|unit| unit["mode"] == "sequential")
+        .expect("one");
+    assert_eq!(sequential["dominant"], "cover");
+    assert_eq!(sequential["reference"], "pan");
+    let score = duet(&[
+        "score",
+        &prediction.to_string_lossy(),
+        "examples/demos/pan_cover.truth.json",
+        "--json",
+    ]);
+    assert_eq!(score.status, 0, "{}", score.stderr);
+    let value: serde_json::Value = serde_json::from_str(&score.stdout).expect("json");
+    assert_eq!(value["sequence_match"], true, "{}", score.stdout);
+    assert!(
+        value["frame_accuracy"].as_f64().expect("accuracy") >= 0.97,
+        "{}",
+        score.stdout
+    );
+    let _ = std::fs::remove_dir_all(&scratch);
+}

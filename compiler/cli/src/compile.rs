@@ -1,5 +1,7 @@
-//! `duet compile`: a recording through the passes to an output. Today the one output is the
-//! scene-graph timeline (`--emit scene`); plans and their backends come with the later passes.
+//! `duet compile`: a recording through the passes to an output: the scene-graph timeline
+//! (`--emit scene`) or the Interaction Units (`--emit timeline`, in the truth files' schema, so
+//! `duet score` compares them directly). Primitives, plans and their backends come with the
+//! later passes.
 //!
 //! The scene timeline is JSON, run-length compressed: one record per run of frames over which
 //! both hands' graphs stay the same, with each graph's nodes and edges (relation, mutual
@@ -10,7 +12,7 @@ use std::io::Write as _;
 
 use duet_frontend::{Place, ReadError};
 use duet_ir::{HandGraph, Node, SampledRecording, SceneGraphs, Side};
-use duet_passes::detect_interactions;
+use duet_passes::{CoordinationParams, detect_interactions, infer_coordination};
 use serde::Serialize;
 
 use crate::RecordingArgs;
@@ -21,6 +23,8 @@ use crate::load::load;
 pub enum Emit {
     /// The per-frame scene graphs of both hands, run-length compressed (JSON).
     Scene,
+    /// The Interaction Units with their coordination modes (JSON, the truth files' schema).
+    Timeline,
 }
 
 /// Runs `duet compile`.
@@ -41,6 +45,11 @@ pub fn run(
     }
     let text = match emit {
         Emit::Scene => scene_json(&source, &scene, &loaded.sampled),
+        Emit::Timeline => {
+            let coordination =
+                infer_coordination(&loaded.sampled, &scene, &CoordinationParams::default());
+            timeline_json(&source, &coordination, &scene, &loaded.sampled)
+        }
     };
     match output {
         Some(path) => std::fs::write(path, &text).map_err(|error| {
@@ -162,6 +171,65 @@ fn graph_record(graph: &HandGraph, scene: &SceneGraphs, sampled: &SampledRecordi
             })
             .collect(),
     }
+}
+
+#[derive(Serialize)]
+struct TimelineFile<'a> {
+    source: &'a str,
+    duration_s: f64,
+    hands: Hands,
+    units: Vec<UnitRecord>,
+}
+
+#[derive(Serialize)]
+struct UnitRecord {
+    start: f64,
+    end: f64,
+    mode: &'static str,
+    right: Option<String>,
+    left: Option<String>,
+    dominant: Option<String>,
+    reference: Option<String>,
+}
+
+fn timeline_json(
+    source: &str,
+    coordination: &duet_ir::Coordination,
+    scene: &SceneGraphs,
+    sampled: &SampledRecording,
+) -> String {
+    let last = sampled.clock.frames.saturating_sub(1);
+    let time = |frame: usize| fixed(sampled.clock.time(frame.min(last)));
+    let name = |node: Option<Node>| node.map(|node| node_name(node, scene, sampled));
+    let hand = |side: Side| {
+        scene
+            .hand(side)
+            .map(|id| sampled.entities[id.index()].name.clone())
+    };
+    let file = TimelineFile {
+        source,
+        duration_s: fixed(sampled.duration_s()),
+        hands: Hands {
+            right: hand(Side::Right),
+            left: hand(Side::Left),
+        },
+        units: coordination
+            .units
+            .iter()
+            .map(|unit| UnitRecord {
+                start: time(unit.start),
+                end: time(unit.end),
+                mode: unit.mode.as_str(),
+                right: name(unit.right),
+                left: name(unit.left),
+                dominant: name(unit.dominant),
+                reference: name(unit.reference),
+            })
+            .collect(),
+    };
+    let mut text = serde_json::to_string_pretty(&file).unwrap_or_default();
+    text.push('\n');
+    text
 }
 
 fn scene_json(source: &str, scene: &SceneGraphs, sampled: &SampledRecording) -> String {

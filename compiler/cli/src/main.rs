@@ -32,7 +32,8 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Compile a recording: today to its scene-graph timeline (`--emit scene`).
+    /// Compile a recording: to its scene-graph timeline (`--emit scene`) or its Interaction
+    /// Units (`--emit timeline`).
     Compile {
         #[command(flatten)]
         recording: RecordingArgs,

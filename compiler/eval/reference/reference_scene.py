@@ -39,21 +39,44 @@ kind). The analysis time (after reading, and after ``--condition``'s conditionin
 to stderr as ``analysis: N.NNN s``. ``--compare-scene`` reads a ``duet compile --emit scene``
 file of the same recording and prints the per-frame agreement of the hand -> object assignment.
 
-Measured (2-core machine, NumPy 2.4, Python 3.11; Rust = release build)
------------------------------------------------------------------------
+Measured (2-core machine, NumPy 2.4.6, Python 3.11; Rust = target/release, same tree)
+-------------------------------------------------------------------------------------
 Agreement of the per-frame hand -> object assignment with ``duet compile X --emit scene``
-(hand-frames that agree / all hand-frames; interactions identical = same list of (kind, hand,
-object, background, start, end)):
+(hand-frames whose HO target agrees / all hand-frames), and how many interactions
+(kind, hand, object, background, start, end) are identical. Demos as in examples/demos on
+the day (cups.csv then had 481 frames):
 
-    demo            no conditioning     --condition
-    cups.csv        1.0000 (1082/1082)  1.0000, interactions identical
-    handover.csv    1.0000 (1082/1082)  1.0000, interactions identical
-    pan_cover.csv   see below           see below
-    wipe.csv        see below           see below
+    demo            default (missing rows unobserved)     --condition
+    cups.csv        962/962   = 1.0000, 4/4 identical      1.0000, 4/4 identical
+    handover.csv    1082/1082 = 1.0000, 3/3 identical      1.0000, 3/3 identical
+    pan_cover.csv   599/602   = 0.9950, 0/4 identical      1.0000, 4/4 identical
+    wipe.csv        1321/1322 = 0.9992, 0/1 identical      1.0000, 1/1 identical
 
-Speed on ``duet synth bench --objects 20 --rate 120 --duration N`` (22 entities at 120 Hz):
+    for d in cups handover pan_cover wipe; do
+      duet compile examples/demos/$d.csv -o /tmp/$d.duet.json
+      .venv/bin/python compiler/eval/reference/reference_scene.py examples/demos/$d.csv [--condition] -o /tmp/$d.py.json \
+          --compare-scene /tmp/$d.duet.json
+    done
 
-    see the table at the end of this docstring (filled in from the measurements).
+The default differs on pan_cover and wipe only because Duet's conditioning fills short gaps
+(<= 0.25 s) by interpolation and drops samples faster than 5 m/s, so grasps end 1-2 frames
+apart; with --condition the results are identical. Also identical (--condition): all 11
+scenarios of ``duet synth`` x noise none/mocap/markerless at seed 3 (33 recordings, incl. the
+tray unity and the rests); and, in the default mode (they have no gaps), the benchmark
+recordings below: 17/17, 37/37 and 457/457 interactions identical at 30, 60 and 600 s.
+
+Speed, ``duet synth bench --objects 20 --rate 120 --duration N -o /tmp/bench/bench_N.csv``
+(22 entities at 120 Hz; the machine's other core was partly busy):
+
+    N       Python analysis (measured)     Rust `duet compile` wall (measured)
+    30 s      5.35 s                         0.10 s  (reading+conditioning ~0.04 s)
+    60 s     10.37 s                         0.18 s  (~0.08 s)
+    600 s   114.4 s                          2.3 s   (~0.9 s: `duet inspect` reads and conditions)
+
+    Rust analysis alone at 600 s: ~1.34 s (``cargo bench -p duet-eval --bench analysis``,
+    reported figure, not rerun); compile - inspect gives ~1.4 s. Python / Rust ~ 85x.
+    Python cost is linear: 5.35 s -> 10.37 s for 2x the frames; 30 s x 20 predicts 107 s for
+    600 s against 114 s measured. (Reruns while a cargo build ran: 6.7 s and 12.8 s.)
 """
 
 import argparse

@@ -338,3 +338,57 @@ fn side_object(unit: &duet_synth::truth::Unit, side: TruthSide) -> Option<&str> 
         TruthSide::Left => unit.left.as_deref(),
     }
 }
+
+/// The compiler's Interaction Units in the truth files' schema (times in seconds, objects by
+/// name), so that `duet_synth::score` compares them with a truth directly.
+pub fn units_as_truth(
+    coordination: &duet_ir::Coordination,
+    graphs: &SceneGraphs,
+    sampled: &SampledRecording,
+) -> Vec<duet_synth::truth::Unit> {
+    use duet_synth::truth::Mode as TruthMode;
+    let name = |node: Option<Node>| node.map(|node| node_name(node, graphs, sampled));
+    let last = sampled.clock.frames.saturating_sub(1);
+    coordination
+        .units
+        .iter()
+        .map(|unit| duet_synth::truth::Unit {
+            start: sampled.clock.time(unit.start),
+            end: sampled.clock.time(unit.end.min(last)),
+            mode: match unit.mode {
+                duet_ir::Mode::Idle => TruthMode::Idle,
+                duet_ir::Mode::OneArm => TruthMode::OneArm,
+                duet_ir::Mode::Uncoordinated => TruthMode::Uncoordinated,
+                duet_ir::Mode::Synchronous => TruthMode::Synchronous,
+                duet_ir::Mode::Sequential => TruthMode::Sequential,
+            },
+            right: name(unit.right),
+            left: name(unit.left),
+            dominant: name(unit.dominant),
+            reference: name(unit.reference),
+        })
+        .collect()
+}
+
+/// Infers the coordination of an analysed demonstration and scores it against its truth.
+pub fn score_coordination(analysed: &Analysed) -> duet_synth::score::Score {
+    let mut params = duet_passes::CoordinationParams::default();
+    if let Some(value) = std::env::var("DUET_EVAL_MIN_UNIT")
+        .ok()
+        .and_then(|v| v.parse().ok())
+    {
+        params.min_unit_s = value;
+    }
+    let coordination =
+        duet_passes::infer_coordination(&analysed.sampled, &analysed.graphs, &params);
+    let prediction = duet_synth::score::Timeline {
+        units: units_as_truth(&coordination, &analysed.graphs, &analysed.sampled),
+        events: None,
+    };
+    let truth = analysed.demo.truth();
+    let truth = duet_synth::score::Timeline {
+        units: truth.units.clone(),
+        events: None,
+    };
+    duet_synth::score::score(&prediction, &truth)
+}

@@ -10,11 +10,13 @@
 //! `clippy.toml` enforces it). It holds data, the rules the data obeys ([`validate`]) and
 //! nothing else.
 
+pub mod coordination;
 pub mod recording;
 pub mod sampled;
 pub mod scene;
 pub mod validate;
 
+pub use coordination::{Coordination, InteractionUnit, Mode};
 pub use recording::{
     Entity, EntityId, Pose, Recording, RecordingBuilder, Role, SourceFormat, TimeSource, Track,
     Warning,

@@ -4,7 +4,9 @@
 //! `clippy.toml` forbids it). Each pass's output can be checked with `duet_ir::validate_*`.
 
 pub mod condition;
+pub mod coordination;
 pub mod interactions;
 
 pub use condition::{ConditioningParams, condition};
+pub use coordination::{CoordinationParams, infer_coordination};
 pub use interactions::{AnalysisParams, detect_interactions};

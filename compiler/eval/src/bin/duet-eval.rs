@@ -41,6 +41,11 @@ fn main() {
         .unwrap_or_else(|| vec![30.0, 60.0, 120.0]);
     let sweep = |seeds: &[u64]| -> Vec<Case> { sweep_at(seeds, &rates) };
 
+    if args.iter().any(|arg| arg == "--coordination") {
+        coordination_report(&sweep(&seed_list), only, &params, verbose);
+        return;
+    }
+
     if let Some(spec) = value_of("--sweep") {
         let Some((name, values)) = spec.split_once('=') else {
             usage(spec)
@@ -155,6 +160,89 @@ fn run(
         totals[usize::from(case.noise == duet_synth::Noise::Markerless)].add(&score);
     }
     (totals, worst)
+}
+
+/// Coordination against the truth, per scenario and noise: frame-wise mode accuracy, how many
+/// collapsed mode sequences match, and dominant/reference agreement.
+fn coordination_report(
+    cases: &[Case],
+    only: Option<&String>,
+    params: &AnalysisParams,
+    verbose: bool,
+) {
+    #[derive(Default, Clone, Copy)]
+    struct Row {
+        demos: usize,
+        sequences: usize,
+        frames: usize,
+        frames_right: f64,
+        sequential: usize,
+        found: usize,
+        agreed: usize,
+    }
+    let mut rows: Vec<(String, Row)> = Vec::new();
+    for case in cases {
+        if only.is_some_and(|scenario| scenario != case.scenario) {
+            continue;
+        }
+        let analysed = analyse(case, params);
+        let score = duet_eval::score_coordination(&analysed);
+        if verbose {
+            let names = |modes: &[duet_synth::truth::Mode]| {
+                modes
+                    .iter()
+                    .map(|mode| mode.as_str())
+                    .collect::<Vec<_>>()
+                    .join(",")
+            };
+            println!(
+                "{:<48} frames {:6.2}%  sequence {}  {} vs {}",
+                case.label(),
+                100.0 * score.frame_accuracy.unwrap_or(0.0),
+                if score.sequence_match { "ok " } else { "BAD" },
+                names(&score.predicted_sequence),
+                names(&score.truth_sequence)
+            );
+        }
+        for key in [
+            format!("{} {}", case.scenario, case.noise.as_str()),
+            format!("all {}", case.noise.as_str()),
+        ] {
+            let row = match rows.iter_mut().find(|(name, _)| *name == key) {
+                Some((_, row)) => row,
+                None => {
+                    rows.push((key, Row::default()));
+                    &mut rows.last_mut().expect("just pushed").1
+                }
+            };
+            row.demos += 1;
+            row.sequences += usize::from(score.sequence_match);
+            row.frames += score.frames_scored;
+            row.frames_right += score.frame_accuracy.unwrap_or(0.0) * score.frames_scored as f64;
+            row.sequential += score.roles.truth_units;
+            row.found += score.roles.found;
+            row.agreed += score.roles.agreed;
+        }
+    }
+    rows.sort_by_key(|(key, _)| key.starts_with("all "));
+    println!(
+        "| scenario | noise | mode sequence right | frame-wise mode | sequential units found | dominant/reference right |"
+    );
+    println!("|---|---|---|---|---|---|");
+    for (key, row) in &rows {
+        let (scenario, noise) = key.split_once(' ').unwrap_or((key, ""));
+        println!(
+            "| {scenario} | {noise} | {}/{} ({:.1} %) | {:.2} % | {}/{} | {}/{} |",
+            row.sequences,
+            row.demos,
+            100.0 * row.sequences as f64 / row.demos.max(1) as f64,
+            100.0 * row.frames_right / row.frames.max(1) as f64,
+            row.found,
+            row.sequential,
+            row.agreed,
+            row.found
+        );
+    }
 }
 
 fn analyse(case: &duet_eval::Case, params: &AnalysisParams) -> Analysed {

@@ -1,0 +1,406 @@
+//! Coordination inference and segmentation: from the scene graphs to Interaction Units.
+//!
+//! Per frame, G_B = G_R ∪ G_L and its topology give the mode (the paper's Table "G_B features
+//! and relative coordination mode"):
+//!
+//! - no HO edge: **idle**; one: **one arm**;
+//! - both hands' objects share a member (γ): **synchronous**;
+//! - the object one hand manipulates rests on (OO) what the other manipulates (δ/η):
+//!   **sequential**, dominant the object that rests on the other, reference the other; when
+//!   both rest on each other, the dominant one is that of the hand whose motion carries more
+//!   information (the paper: o_dom on the hand of higher hand–object MI), measured over the run;
+//! - otherwise (α/β): **uncoordinated**.
+//!
+//! A sequential interaction starts before the dominant object comes to rest: it extends back
+//! (and forward) over the stretch where the two objects' centres stay within
+//! `approach_distance_m` while the hands keep the same objects — the approach of a cover to a
+//! pan is part of putting it on. Units are then the maximal runs of equal labels; a unit
+//! shorter than `min_unit_s` is absorbed by its longer neighbour, so that modes do not flicker
+//! at boundaries.
+
+use duet_ir::{
+    Coordination, EntityId, HandGraph, InteractionUnit, Mode, Node, PairSeries, Relation,
+    SampledRecording, SceneGraphs, Side,
+};
+
+/// Parameters of coordination inference, in physical units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CoordinationParams {
+    /// A sequential interaction includes the approach from this centre distance (m).
+    pub approach_distance_m: f64,
+    /// Shortest unit kept (s); shorter ones are absorbed by a neighbour.
+    pub min_unit_s: f64,
+}
+
+impl Default for CoordinationParams {
+    fn default() -> Self {
+        CoordinationParams {
+            approach_distance_m: 0.25,
+            min_unit_s: 0.2,
+        }
+    }
+}
+
+/// One frame's coordination.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Label {
+    mode: Mode,
+    right: Option<Node>,
+    left: Option<Node>,
+    dominant: Option<Node>,
+    reference: Option<Node>,
+}
+
+/// Infers the coordination of every frame and cuts the recording into Interaction Units.
+pub fn infer_coordination(
+    sampled: &SampledRecording,
+    scene: &SceneGraphs,
+    params: &CoordinationParams,
+) -> Coordination {
+    let mut labels: Vec<Label> = Vec::with_capacity(scene.frames);
+    for run in &scene.runs {
+        let label = label_of(run.start, run.end, &run.right, &run.left, scene);
+        labels.extend(std::iter::repeat_n(label, run.end - run.start));
+    }
+    extend_sequential(&mut labels, sampled, scene, params);
+    assembly_approaches(&mut labels, sampled, scene, params);
+    let min_frames = ((params.min_unit_s * scene.rate_hz).round() as usize).max(1);
+    let units = absorb_short(runs_of(&labels), min_frames);
+    Coordination {
+        rate_hz: scene.rate_hz,
+        units,
+    }
+}
+
+fn manipulated(graph: &HandGraph, side: Side) -> Option<Node> {
+    graph
+        .edges(Node::Hand(side))
+        .find(|(_, _, edge)| edge.relation.is_hand_object())
+        .map(|(_, to, _)| to)
+}
+
+fn members(node: Node, scene: &SceneGraphs) -> Vec<EntityId> {
+    match node {
+        Node::Object(id) => vec![id],
+        Node::Unity(unity) => scene.unities[unity.0 as usize].members.clone(),
+        Node::Hand(_) => Vec::new(),
+    }
+}
+
+/// Whether `graph`'s object rests on a member of `other`.
+fn rests_on(graph: &HandGraph, object: Node, other: &[EntityId]) -> bool {
+    graph.edges(object).any(|(_, to, edge)| {
+        edge.relation == Relation::RestsOn && matches!(to, Node::Object(id) if other.contains(&id))
+    })
+}
+
+/// Mean MI of a hand with its object (the best member of a unity) over frames `start..end`.
+fn mean_mi(
+    series: &[PairSeries],
+    side: Side,
+    object: &[EntityId],
+    start: usize,
+    end: usize,
+) -> f64 {
+    series
+        .iter()
+        .filter(|pair| pair.hand == side && object.contains(&pair.object))
+        .map(|pair| {
+            let values: Vec<f64> = pair.mi_bits[start..end]
+                .iter()
+                .filter(|mi| mi.is_finite())
+                .map(|&mi| f64::from(mi))
+                .collect();
+            if values.is_empty() {
+                0.0
+            } else {
+                values.iter().sum::<f64>() / values.len() as f64
+            }
+        })
+        .fold(0.0, f64::max)
+}
+
+fn label_of(
+    start: usize,
+    end: usize,
+    right: &HandGraph,
+    left: &HandGraph,
+    scene: &SceneGraphs,
+) -> Label {
+    let (r, l) = (
+        manipulated(right, Side::Right),
+        manipulated(left, Side::Left),
+    );
+    let mut label = Label {
+        mode: Mode::Idle,
+        right: r,
+        left: l,
+        dominant: None,
+        reference: None,
+    };
+    let (Some(r), Some(l)) = (r, l) else {
+        label.mode = if r.is_some() || l.is_some() {
+            Mode::OneArm
+        } else {
+            Mode::Idle
+        };
+        return label;
+    };
+    let (right_members, left_members) = (members(r, scene), members(l, scene));
+    if right_members
+        .iter()
+        .any(|member| left_members.contains(member))
+    {
+        label.mode = Mode::Synchronous;
+        return label;
+    }
+    let right_on_left = rests_on(right, r, &left_members);
+    let left_on_right = rests_on(left, l, &right_members);
+    let right_dominant = match (right_on_left, left_on_right) {
+        (false, false) => {
+            label.mode = Mode::Uncoordinated;
+            return label;
+        }
+        (true, false) => true,
+        (false, true) => false,
+        (true, true) => {
+            mean_mi(&scene.series, Side::Right, &right_members, start, end)
+                >= mean_mi(&scene.series, Side::Left, &left_members, start, end)
+        }
+    };
+    label.mode = Mode::Sequential;
+    (label.dominant, label.reference) = if right_dominant {
+        (Some(r), Some(l))
+    } else {
+        (Some(l), Some(r))
+    };
+    label
+}
+
+/// Closest centre distance between the members of two nodes at frame `k`.
+fn distance(
+    a: Node,
+    b: Node,
+    k: usize,
+    sampled: &SampledRecording,
+    scene: &SceneGraphs,
+) -> Option<f64> {
+    let mut best: Option<f64> = None;
+    for x in members(a, scene) {
+        for y in members(b, scene) {
+            let (Some(p), Some(q)) = (
+                sampled.tracks[x.index()].pose(k),
+                sampled.tracks[y.index()].pose(k),
+            ) else {
+                continue;
+            };
+            let d = (p.translation.vector - q.translation.vector).norm();
+            best = Some(best.map_or(d, |best: f64| best.min(d)));
+        }
+    }
+    best
+}
+
+/// Extends every sequential stretch over the neighbouring uncoordinated frames with the same
+/// objects where the dominant object is within approach distance of the reference.
+fn extend_sequential(
+    labels: &mut [Label],
+    sampled: &SampledRecording,
+    scene: &SceneGraphs,
+    params: &CoordinationParams,
+) {
+    let frames = labels.len();
+    let mut k = 0;
+    while k < frames {
+        if labels[k].mode != Mode::Sequential {
+            k += 1;
+            continue;
+        }
+        let label = labels[k];
+        let start = k;
+        while k < frames && labels[k] == label {
+            k += 1;
+        }
+        let (Some(dominant), Some(reference)) = (label.dominant, label.reference) else {
+            continue;
+        };
+        let within = |frame: usize| {
+            distance(dominant, reference, frame, sampled, scene)
+                .is_some_and(|d| d <= params.approach_distance_m)
+        };
+        let same_hands = |other: &Label| {
+            other.mode == Mode::Uncoordinated
+                && other.right == label.right
+                && other.left == label.left
+        };
+        let mut back = start;
+        while back > 0 && same_hands(&labels[back - 1]) && within(back - 1) {
+            back -= 1;
+            labels[back] = label;
+        }
+        let mut forward = k;
+        while forward < frames && same_hands(&labels[forward]) && within(forward) {
+            labels[forward] = label;
+            forward += 1;
+        }
+        k = forward;
+    }
+}
+
+/// An assembly is sequential before it is synchronous: where the two hands' objects become
+/// one unity (uncoordinated, then synchronous on a unity holding both), the approach before
+/// is sequential, the dominant object the one whose hand's motion carries more information
+/// over it.
+fn assembly_approaches(
+    labels: &mut [Label],
+    sampled: &SampledRecording,
+    scene: &SceneGraphs,
+    params: &CoordinationParams,
+) {
+    for k in 1..labels.len() {
+        let (before, after) = (labels[k - 1], labels[k]);
+        let (Some(r), Some(l), Some(joined)) = (before.right, before.left, after.right) else {
+            continue;
+        };
+        if before.mode != Mode::Uncoordinated || after.mode != Mode::Synchronous {
+            continue;
+        }
+        let united = members(joined, scene);
+        if !(members(r, scene).iter().all(|m| united.contains(m))
+            && members(l, scene).iter().all(|m| united.contains(m)))
+        {
+            continue;
+        }
+        let mut start = k;
+        while start > 0
+            && labels[start - 1] == before
+            && distance(r, l, start - 1, sampled, scene)
+                .is_some_and(|d| d <= params.approach_distance_m)
+        {
+            start -= 1;
+        }
+        if start == k {
+            continue;
+        }
+        let right_mi = mean_mi(&scene.series, Side::Right, &members(r, scene), start, k);
+        let left_mi = mean_mi(&scene.series, Side::Left, &members(l, scene), start, k);
+        let (dominant, reference) = if right_mi >= left_mi { (r, l) } else { (l, r) };
+        for label in &mut labels[start..k] {
+            label.mode = Mode::Sequential;
+            label.dominant = Some(dominant);
+            label.reference = Some(reference);
+        }
+    }
+}
+
+fn runs_of(labels: &[Label]) -> Vec<InteractionUnit> {
+    let mut units: Vec<InteractionUnit> = Vec::new();
+    for (k, label) in labels.iter().enumerate() {
+        match units.last_mut() {
+            Some(unit) if same(unit, label) => unit.end = k + 1,
+            _ => units.push(InteractionUnit {
+                start: k,
+                end: k + 1,
+                mode: label.mode,
+                right: label.right,
+                left: label.left,
+                dominant: label.dominant,
+                reference: label.reference,
+            }),
+        }
+    }
+    units
+}
+
+fn same(unit: &InteractionUnit, label: &Label) -> bool {
+    unit.mode == label.mode
+        && unit.right == label.right
+        && unit.left == label.left
+        && unit.dominant == label.dominant
+        && unit.reference == label.reference
+}
+
+fn same_unit(a: &InteractionUnit, b: &InteractionUnit) -> bool {
+    a.mode == b.mode
+        && a.right == b.right
+        && a.left == b.left
+        && a.dominant == b.dominant
+        && a.reference == b.reference
+}
+
+/// Absorbs units shorter than `min_frames` into their longer neighbour, shortest first, and
+/// merges neighbours that became equal.
+fn absorb_short(mut units: Vec<InteractionUnit>, min_frames: usize) -> Vec<InteractionUnit> {
+    loop {
+        let short = units
+            .iter()
+            .enumerate()
+            .filter(|(_, unit)| unit.end - unit.start < min_frames)
+            .min_by_key(|(index, unit)| (unit.end - unit.start, *index))
+            .map(|(index, _)| index);
+        let Some(index) = short else { break };
+        if units.len() == 1 {
+            break;
+        }
+        let length = |i: usize| {
+            units
+                .get(i)
+                .map_or(0, |unit: &InteractionUnit| unit.end - unit.start)
+        };
+        let into_previous =
+            index > 0 && (index + 1 >= units.len() || length(index - 1) >= length(index + 1));
+        let removed = units.remove(index);
+        if into_previous {
+            units[index - 1].end = removed.end;
+        } else {
+            units[index].start = removed.start;
+        }
+        let mut merged: Vec<InteractionUnit> = Vec::with_capacity(units.len());
+        for unit in units {
+            match merged.last_mut() {
+                Some(last) if same_unit(last, &unit) => last.end = unit.end,
+                _ => merged.push(unit),
+            }
+        }
+        units = merged;
+    }
+    units
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn unit(start: usize, end: usize, mode: Mode) -> InteractionUnit {
+        InteractionUnit {
+            start,
+            end,
+            mode,
+            right: None,
+            left: None,
+            dominant: None,
+            reference: None,
+        }
+    }
+
+    #[test]
+    fn a_flicker_is_absorbed_and_its_neighbours_merge() {
+        let units = vec![
+            unit(0, 50, Mode::OneArm),
+            unit(50, 53, Mode::Uncoordinated),
+            unit(53, 100, Mode::OneArm),
+        ];
+        let units = absorb_short(units, 12);
+        assert_eq!(units, vec![unit(0, 100, Mode::OneArm)]);
+    }
+
+    #[test]
+    fn a_long_enough_unit_stays() {
+        let units = vec![
+            unit(0, 50, Mode::OneArm),
+            unit(50, 70, Mode::Synchronous),
+            unit(70, 100, Mode::OneArm),
+        ];
+        assert_eq!(absorb_short(units.clone(), 12), units);
+    }
+}
