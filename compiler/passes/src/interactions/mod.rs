@@ -569,8 +569,8 @@ fn members_of(node: Node, unities: &[Unity]) -> Vec<EntityId> {
     }
 }
 
-/// Maximal runs of equal, present values.
-fn runs_of(assigned: &[Option<Node>]) -> Vec<(Node, usize, usize)> {
+/// Maximal runs of equal, present values: (value, start, end).
+fn runs_of<T: Copy + PartialEq>(assigned: &[Option<T>]) -> Vec<(T, usize, usize)> {
     let mut runs = Vec::new();
     let mut k = 0;
     while k < assigned.len() {
@@ -740,22 +740,13 @@ fn rests_on(
         }
     }
     let mut out = Vec::new();
-    let mut k = 0;
-    while k < support.len() {
-        let Some(background) = support[k] else {
-            k += 1;
-            continue;
-        };
-        let from = k;
-        while k < support.len() && support[k] == Some(background) {
-            k += 1;
-        }
+    for (background, from, to) in runs_of(&support) {
         // A placement right before the release is short inside the grasp; it still counts.
-        let reaches_release = k == support.len();
-        if k - from < timing.min_interaction && !reaches_release {
+        let reaches_release = to == support.len();
+        if to - from < timing.min_interaction && !reaches_release {
             continue;
         }
-        let (first, last) = (start + from, start + k);
+        let (first, last) = (start + from, start + to);
         let member = members[0];
         let offsets: Vec<Option<Vector3<f64>>> = (first..last)
             .map(|frame| {
