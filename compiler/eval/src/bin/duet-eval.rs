@@ -208,13 +208,14 @@ fn coordination_report(
             format!("{} {}", case.scenario, case.noise.as_str()),
             format!("all {}", case.noise.as_str()),
         ] {
-            let row = match rows.iter_mut().find(|(name, _)| *name == key) {
-                Some((_, row)) => row,
-                None => {
+            let index = rows
+                .iter()
+                .position(|(name, _)| *name == key)
+                .unwrap_or_else(|| {
                     rows.push((key, Row::default()));
-                    &mut rows.last_mut().expect("just pushed").1
-                }
-            };
+                    rows.len() - 1
+                });
+            let row = &mut rows[index].1;
             row.demos += 1;
             row.sequences += usize::from(score.sequence_match);
             row.frames += score.frames_scored;
