@@ -12,7 +12,10 @@ use std::io::Write as _;
 
 use duet_frontend::{Place, ReadError};
 use duet_ir::{HandGraph, Node, SampledRecording, SceneGraphs, Side};
-use duet_passes::{CoordinationParams, detect_interactions, infer_coordination};
+use duet_passes::{
+    CoordinationParams, allocate_arms, default_robots, detect_interactions, extract_primitives,
+    infer_coordination,
+};
 use serde::Serialize;
 
 use crate::RecordingArgs;
@@ -46,8 +49,20 @@ pub fn run(
     let text = match emit {
         Emit::Scene => scene_json(&source, &scene, &loaded.sampled),
         Emit::Timeline => {
-            let coordination =
+            let mut coordination =
                 infer_coordination(&loaded.sampled, &scene, &CoordinationParams::default());
+            coordination.primitives = extract_primitives(&coordination, &scene, &loaded.sampled);
+            let robots = loaded
+                .robots
+                .unwrap_or_else(|| default_robots(&loaded.sampled));
+            for warning in allocate_arms(
+                &mut coordination.primitives,
+                &robots,
+                &scene,
+                &loaded.sampled,
+            ) {
+                eprintln!("warning: {}", warning.message);
+            }
             timeline_json(&source, &coordination, &scene, &loaded.sampled)
         }
     };
@@ -179,6 +194,21 @@ struct TimelineFile<'a> {
     duration_s: f64,
     hands: Hands,
     units: Vec<UnitRecord>,
+    primitives: Vec<PrimitiveRecord>,
+}
+
+#[derive(Serialize)]
+struct PrimitiveRecord {
+    unit: usize,
+    time: f64,
+    mode: &'static str,
+    action: &'static str,
+    hand: &'static str,
+    arm: Option<&'static str>,
+    object: String,
+    target: Option<String>,
+    /// θ: x, y, z (m), qx, qy, qz, qw.
+    pose: [f64; 7],
 }
 
 #[derive(Serialize)]
@@ -190,6 +220,13 @@ struct UnitRecord {
     left: Option<String>,
     dominant: Option<String>,
     reference: Option<String>,
+    handover_from: Option<&'static str>,
+}
+
+fn pose_array(pose: &duet_ir::Pose) -> [f64; 7] {
+    let t = pose.translation.vector;
+    let q = pose.rotation.quaternion().coords;
+    [t.x, t.y, t.z, q.x, q.y, q.z, q.w].map(fixed)
 }
 
 fn timeline_json(
@@ -224,6 +261,22 @@ fn timeline_json(
                 left: name(unit.left),
                 dominant: name(unit.dominant),
                 reference: name(unit.reference),
+                handover_from: unit.handover_from.map(Side::as_str),
+            })
+            .collect(),
+        primitives: coordination
+            .primitives
+            .iter()
+            .map(|primitive| PrimitiveRecord {
+                unit: primitive.unit,
+                time: time(primitive.frame),
+                mode: primitive.mode.as_str(),
+                action: primitive.action.as_str(),
+                hand: primitive.hand.as_str(),
+                arm: primitive.arm.map(duet_ir::Arm::as_str),
+                object: node_name(primitive.object, scene, sampled),
+                target: name(primitive.target),
+                pose: pose_array(&primitive.pose),
             })
             .collect(),
     };

@@ -27,6 +27,8 @@ pub struct Loaded {
     /// The interaction-analysis parameters in force (defaults, then the manifest's
     /// `[analysis]`).
     pub analysis: AnalysisParams,
+    /// The two arms from the manifest's `[robots]`, when it places them.
+    pub robots: Option<duet_ir::Robots>,
 }
 
 /// Reads the recording named by `args`.
@@ -132,9 +134,34 @@ pub fn load(args: &RecordingArgs) -> Result<Loaded, ReadError> {
         recording,
         sampled,
         scene,
+        robots: match &manifest {
+            Some(manifest) => robots_of(manifest)?,
+            None => None,
+        },
         manifest_path: manifest.map(|manifest| manifest.file),
         analysis: analysis_params,
     })
+}
+
+/// The manifest's `[robots]` table as base poses: both arms or neither.
+fn robots_of(manifest: &ManifestFile) -> Result<Option<duet_ir::Robots>, ReadError> {
+    let robots = &manifest.manifest.robots;
+    let pose = |robot: &duet_frontend::manifest::Robot| {
+        let [x, y, z] = robot.position;
+        duet_ir::Pose::from_parts(
+            nalgebra::Translation3::new(x, y, z),
+            nalgebra::UnitQuaternion::from_axis_angle(
+                &nalgebra::Vector3::z_axis(),
+                robot.yaw_deg.to_radians(),
+            ),
+        )
+    };
+    match (&robots.arm_x, &robots.arm_y) {
+        (Some(x), Some(y)) => Ok(Some(duet_ir::Robots { bases: [pose(x), pose(y)], reach_m: duet_passes::PANDA_REACH_M })),
+        (None, None) => Ok(None),
+        (Some(_), None) | (None, Some(_)) => Err(ReadError::new(&manifest.file, Place::Key("[robots]".into()), "only one arm is placed")
+            .expected("both [robots.arm_x] and [robots.arm_y], or neither (two Pandas side by side by default)")),
+    }
 }
 
 fn unreachable_format(display: &str) -> Result<Recording, ReadError> {

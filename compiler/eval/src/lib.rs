@@ -372,23 +372,58 @@ pub fn units_as_truth(
 
 /// Infers the coordination of an analysed demonstration and scores it against its truth.
 pub fn score_coordination(analysed: &Analysed) -> duet_synth::score::Score {
-    let mut params = duet_passes::CoordinationParams::default();
-    if let Some(value) = std::env::var("DUET_EVAL_MIN_UNIT")
-        .ok()
-        .and_then(|v| v.parse().ok())
-    {
-        params.min_unit_s = value;
-    }
-    let coordination =
-        duet_passes::infer_coordination(&analysed.sampled, &analysed.graphs, &params);
+    let coordination = duet_passes::infer_coordination(
+        &analysed.sampled,
+        &analysed.graphs,
+        &duet_passes::CoordinationParams::default(),
+    );
+    let primitives =
+        duet_passes::extract_primitives(&coordination, &analysed.graphs, &analysed.sampled);
+    // grasp → grasp, release → release, a move with a target → place (as `duet score` reads
+    // the compiler's primitives).
+    let events = primitives
+        .iter()
+        .filter_map(|primitive| {
+            let kind = match (primitive.action, primitive.target) {
+                (duet_ir::Action::Grasp, _) => "grasp",
+                (duet_ir::Action::Release, _) => "release",
+                (duet_ir::Action::Move, Some(_)) => "place",
+                (duet_ir::Action::Move, None) | (duet_ir::Action::KeepGrasp, _) => return None,
+            };
+            Some(duet_synth::score::ScoredEvent {
+                time: analysed.sampled.clock.time(primitive.frame),
+                kind: kind.to_owned(),
+                hand: Some(match primitive.hand {
+                    Side::Right => TruthSide::Right,
+                    Side::Left => TruthSide::Left,
+                }),
+                object: Some(node_name(
+                    primitive.object,
+                    &analysed.graphs,
+                    &analysed.sampled,
+                )),
+            })
+        })
+        .collect();
     let prediction = duet_synth::score::Timeline {
         units: units_as_truth(&coordination, &analysed.graphs, &analysed.sampled),
-        events: None,
+        events: Some(events),
     };
     let truth = analysed.demo.truth();
+    let truth_events = truth
+        .events
+        .iter()
+        .filter(|event| matches!(event.kind.as_str(), "grasp" | "release" | "place"))
+        .map(|event| duet_synth::score::ScoredEvent {
+            time: event.time,
+            kind: event.kind.clone(),
+            hand: event.hand,
+            object: Some(event.object.clone()),
+        })
+        .collect();
     let truth = duet_synth::score::Timeline {
         units: truth.units.clone(),
-        events: None,
+        events: Some(truth_events),
     };
     duet_synth::score::score(&prediction, &truth)
 }

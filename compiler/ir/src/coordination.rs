@@ -48,6 +48,8 @@ pub struct InteractionUnit {
     pub dominant: Option<Node>,
     /// Sequential units: the reference object.
     pub reference: Option<Node>,
+    /// A synchronous unit in which an object passes from this hand to the other.
+    pub handover_from: Option<crate::scene::Side>,
 }
 
 /// The Interaction Units of a whole recording; they tile its frames.
@@ -57,4 +59,86 @@ pub struct Coordination {
     pub rate_hz: f64,
     /// Units in time order.
     pub units: Vec<InteractionUnit>,
+    /// The robot actions that reproduce the units, in time order.
+    pub primitives: Vec<Primitive>,
+}
+
+/// One of the two robot arms.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Arm {
+    /// The first arm (by default the one on the demonstrator's right).
+    X,
+    /// The second arm.
+    Y,
+}
+
+impl Arm {
+    /// The name used in outputs and plans.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Arm::X => "arm_x",
+            Arm::Y => "arm_y",
+        }
+    }
+}
+
+/// Where the two arms stand, in the recording's fixed frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Robots {
+    /// Base poses of arm_x and arm_y.
+    pub bases: [crate::recording::Pose; 2],
+    /// Farthest reach from a base (m).
+    pub reach_m: f64,
+}
+
+/// What a primitive does (the paper's a in ψ = {c, a, θ, m}).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Action {
+    /// Move the hand (to grasp: θ is the hand in the object's frame) or the held object (to
+    /// its target: θ is the object in the target's frame).
+    Move,
+    /// Close the gripper.
+    Grasp,
+    /// Open the gripper.
+    Release,
+    /// Keep holding a still object.
+    KeepGrasp,
+}
+
+impl Action {
+    /// The name used in outputs.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Action::Move => "move",
+            Action::Grasp => "grasp",
+            Action::Release => "release",
+            Action::KeepGrasp => "keep_grasp",
+        }
+    }
+}
+
+/// One robot action, ψ = {c, a, θ, m}.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Primitive {
+    /// Index of the unit whose start the action brings about.
+    pub unit: usize,
+    /// Frame at which the demonstration did it.
+    pub frame: usize,
+    /// Coordination mode of that unit (c).
+    pub mode: Mode,
+    /// The action (a).
+    pub action: Action,
+    /// The demonstrator's hand that did it (m).
+    pub hand: crate::scene::Side,
+    /// The arm that will do it; `None` when neither arm reaches.
+    pub arm: Option<Arm>,
+    /// The object acted on.
+    pub object: Node,
+    /// For a move of a held object: where it goes.
+    pub target: Option<Node>,
+    /// θ: a relative pose (see [`Action::Move`]); identity for grasp, release, keep grasp.
+    pub pose: crate::recording::Pose,
+    /// Where the action happens in the fixed frame (the hand at the grasp, the object at the
+    /// target), for reachability.
+    pub world: crate::recording::Pose,
 }

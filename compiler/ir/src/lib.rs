@@ -16,7 +16,7 @@ pub mod sampled;
 pub mod scene;
 pub mod validate;
 
-pub use coordination::{Coordination, InteractionUnit, Mode};
+pub use coordination::{Action, Arm, Coordination, InteractionUnit, Mode, Primitive, Robots};
 pub use recording::{
     Entity, EntityId, Pose, Recording, RecordingBuilder, Role, SourceFormat, TimeSource, Track,
     Warning,

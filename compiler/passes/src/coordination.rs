@@ -65,10 +65,44 @@ pub fn infer_coordination(
     extend_sequential(&mut labels, sampled, scene, params);
     assembly_approaches(&mut labels, sampled, scene, params);
     let min_frames = ((params.min_unit_s * scene.rate_hz).round() as usize).max(1);
-    let units = absorb_short(runs_of(&labels), min_frames);
+    let mut units = absorb_short(runs_of(&labels), min_frames);
+    mark_handovers(&mut units, scene);
     Coordination {
         rate_hz: scene.rate_hz,
         units,
+        primitives: Vec::new(),
+    }
+}
+
+/// A synchronous unit between one hand holding an object and the other hand holding it is a
+/// handover from the first hand.
+fn mark_handovers(units: &mut [InteractionUnit], scene: &SceneGraphs) {
+    for index in 1..units.len().saturating_sub(1) {
+        let (before, after) = (&units[index - 1], &units[index + 1]);
+        if units[index].mode != Mode::Synchronous
+            || before.mode != Mode::OneArm
+            || after.mode != Mode::OneArm
+        {
+            continue;
+        }
+        let shares = |a: Option<Node>, b: Option<Node>| match (a, b) {
+            (Some(a), Some(b)) => members(a, scene)
+                .iter()
+                .any(|member| members(b, scene).contains(member)),
+            _ => false,
+        };
+        let giver = if before.right.is_some()
+            && after.left.is_some()
+            && shares(before.right, after.left)
+        {
+            Some(Side::Right)
+        } else if before.left.is_some() && after.right.is_some() && shares(before.left, after.right)
+        {
+            Some(Side::Left)
+        } else {
+            None
+        };
+        units[index].handover_from = giver;
     }
 }
 
@@ -79,7 +113,7 @@ fn manipulated(graph: &HandGraph, side: Side) -> Option<Node> {
         .map(|(_, to, _)| to)
 }
 
-fn members(node: Node, scene: &SceneGraphs) -> Vec<EntityId> {
+pub(crate) fn members(node: Node, scene: &SceneGraphs) -> Vec<EntityId> {
     match node {
         Node::Object(id) => vec![id],
         Node::Unity(unity) => scene.unities[unity.0 as usize].members.clone(),
@@ -306,6 +340,7 @@ fn runs_of(labels: &[Label]) -> Vec<InteractionUnit> {
                 left: label.left,
                 dominant: label.dominant,
                 reference: label.reference,
+                handover_from: None,
             }),
         }
     }
@@ -380,6 +415,7 @@ mod tests {
             left: None,
             dominant: None,
             reference: None,
+            handover_from: None,
         }
     }
 

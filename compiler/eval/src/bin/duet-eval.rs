@@ -179,6 +179,9 @@ fn coordination_report(
         sequential: usize,
         found: usize,
         agreed: usize,
+        events_truth: usize,
+        events_predicted: usize,
+        events_matched: usize,
     }
     let mut rows: Vec<(String, Row)> = Vec::new();
     for case in cases {
@@ -223,17 +226,22 @@ fn coordination_report(
             row.sequential += score.roles.truth_units;
             row.found += score.roles.found;
             row.agreed += score.roles.agreed;
+            if let Some(events) = &score.events {
+                row.events_truth += events.truth;
+                row.events_predicted += events.predicted;
+                row.events_matched += events.matched;
+            }
         }
     }
     rows.sort_by_key(|(key, _)| key.starts_with("all "));
     println!(
-        "| scenario | noise | mode sequence right | frame-wise mode | sequential units found | dominant/reference right |"
+        "| scenario | noise | mode sequence right | frame-wise mode | sequential units found | dominant/reference right | events: precision, recall |"
     );
-    println!("|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|");
     for (key, row) in &rows {
         let (scenario, noise) = key.split_once(' ').unwrap_or((key, ""));
         println!(
-            "| {scenario} | {noise} | {}/{} ({:.1} %) | {:.2} % | {}/{} | {}/{} |",
+            "| {scenario} | {noise} | {}/{} ({:.1} %) | {:.2} % | {}/{} | {}/{} | {:.1} %, {:.1} % |",
             row.sequences,
             row.demos,
             100.0 * row.sequences as f64 / row.demos.max(1) as f64,
@@ -241,7 +249,9 @@ fn coordination_report(
             row.found,
             row.sequential,
             row.agreed,
-            row.found
+            row.found,
+            100.0 * row.events_matched as f64 / row.events_predicted.max(1) as f64,
+            100.0 * row.events_matched as f64 / row.events_truth.max(1) as f64
         );
     }
 }

@@ -178,6 +178,7 @@ struct Timing {
     median: usize,
     confirm: usize,
     max_occlusion: usize,
+    leave: usize,
     dwell: usize,
     reach: usize,
     rest_window: usize,
@@ -208,6 +209,7 @@ impl Timing {
             median: frames(params.median_s),
             confirm: frames(params.confirm_s),
             max_occlusion: frames(params.max_occlusion_s),
+            leave: frames(params.leave_s).max(2),
             dwell: frames(params.dwell_s),
             reach: frames(1.0),
             rest_window: frames(params.rest_window_s),
@@ -346,6 +348,7 @@ fn analyse_pair(
             core + 1,
             tolerance,
             timing.max_occlusion,
+            timing.leave,
         );
         match intervals.last_mut() {
             Some(last) if grown.0 <= last.1 => last.1 = last.1.max(grown.1),
@@ -456,45 +459,41 @@ fn grow(
     end: usize,
     tolerance: f64,
     max_gap: usize,
+    patience: usize,
 ) -> (usize, usize) {
     let consistent = |k: usize| relative[k].map(|r| (r - reference).norm() <= tolerance);
+    // One frame beyond the tolerance is noise, not the hand leaving: growing stops after
+    // `patience` inconsistent frames in a row (or a gap longer than `max_gap`), and the
+    // interval ends at the last consistent frame.
+    let walk = |frames: &mut dyn Iterator<Item = usize>, boundary: &mut usize| {
+        let (mut gap, mut misses) = (0, 0);
+        for k in frames {
+            match consistent(k) {
+                Some(true) => {
+                    *boundary = k;
+                    gap = 0;
+                    misses = 0;
+                }
+                Some(false) => {
+                    misses += 1;
+                    if misses >= patience {
+                        break;
+                    }
+                }
+                None => {
+                    gap += 1;
+                    if gap > max_gap {
+                        break;
+                    }
+                }
+            }
+        }
+    };
     let mut from = start;
-    let mut gap = 0;
-    let mut k = start;
-    while k > 0 {
-        k -= 1;
-        match consistent(k) {
-            Some(true) => {
-                from = k;
-                gap = 0;
-            }
-            Some(false) => break,
-            None => {
-                gap += 1;
-                if gap > max_gap {
-                    break;
-                }
-            }
-        }
-    }
-    let mut to = end;
-    gap = 0;
-    for k in end..relative.len() {
-        match consistent(k) {
-            Some(true) => {
-                to = k + 1;
-                gap = 0;
-            }
-            Some(false) => break,
-            None => {
-                gap += 1;
-                if gap > max_gap {
-                    break;
-                }
-            }
-        }
-    }
-    (from, to)
+    walk(&mut (0..start).rev(), &mut from);
+    let mut last = end.saturating_sub(1);
+    walk(&mut (end..relative.len()), &mut last);
+    (from, (last + 1).max(end))
 }
 
 /// What each frame's hand manipulates: the candidate with the highest peak MI, or the unity

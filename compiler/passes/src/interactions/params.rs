@@ -24,6 +24,9 @@ pub struct AnalysisParams {
     pub hold_tolerance_m: f64,
     /// Longest stretch without data that a grasp survives (s).
     pub max_occlusion_s: f64,
+    /// How long the object must stay out of `hold_tolerance_m` before the grasp ends (s): a
+    /// noisy frame or two is not the hand leaving.
+    pub leave_s: f64,
     /// Below this speed a body is at rest (m/s).
     pub rest_speed_m_per_s: f64,
     /// A hand that reaches an object and rests at it this long holds it, even if it never
@@ -62,6 +65,7 @@ impl Default for AnalysisParams {
             hand_object_distance_m: 0.45,
             hold_tolerance_m: 0.02,
             max_occlusion_s: 0.5,
+            leave_s: 0.15,
             rest_speed_m_per_s: 0.05,
             dwell_s: 0.5,
             contact_distance_m: 0.15,
@@ -112,6 +116,7 @@ named_parameters!(
     hand_object_distance_m,
     hold_tolerance_m,
     max_occlusion_s,
+    leave_s,
     rest_speed_m_per_s,
     dwell_s,
     contact_distance_m,

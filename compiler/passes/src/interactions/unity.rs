@@ -150,6 +150,7 @@ fn attached(
             core + 1,
             tolerance,
             timing.max_occlusion,
+            timing.leave,
         );
         let peak_mi = mi[from..to].iter().copied().fold(0.0, f64::max);
         match out.last_mut() {
