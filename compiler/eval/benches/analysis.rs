@@ -1,6 +1,6 @@
 //! Speed of interaction detection on the benchmark recording (10 min at 120 Hz, 2 hands + 20
-//! objects, 1.58 M poses), and its independence of the window length. Target: ≤ 2 s on one
-//! core.
+//! objects, 1.58 M poses), and its independence of the window length (target: ≤ 2 s on one
+//! core); and of the coordination, primitive and arm passes after it (target: ≤ 10 % of that).
 //!
 //! `cargo bench -p duet-eval --bench analysis`
 
@@ -10,7 +10,10 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use duet_passes::{AnalysisParams, ConditioningParams, condition, detect_interactions};
+use duet_passes::{
+    AnalysisParams, ConditioningParams, CoordinationParams, allocate_arms, condition,
+    default_robots, detect_interactions, extract_primitives, infer_coordination,
+};
 
 fn analysis(c: &mut Criterion) {
     let params = duet_synth::Params {
@@ -33,6 +36,22 @@ fn analysis(c: &mut Criterion) {
             |b| b.iter(|| detect_interactions(black_box(&sampled), &analysis)),
         );
     }
+    // The passes after the analysis: target ≤ 10 % of the analysis time.
+    let scene = detect_interactions(&sampled, &AnalysisParams::default());
+    let robots = default_robots(&sampled);
+    group.bench_function(
+        "coordination_primitives_arms_10min_120hz_22_entities",
+        |b| {
+            b.iter(|| {
+                let mut coordination =
+                    infer_coordination(black_box(&sampled), &scene, &CoordinationParams::default());
+                coordination.primitives = extract_primitives(&coordination, &scene, &sampled);
+                let warnings =
+                    allocate_arms(&mut coordination.primitives, &robots, &scene, &sampled);
+                (coordination, warnings)
+            })
+        },
+    );
     group.finish();
 }
 

@@ -41,6 +41,11 @@ fn main() {
         .unwrap_or_else(|| vec![30.0, 60.0, 120.0]);
     let sweep = |seeds: &[u64]| -> Vec<Case> { sweep_at(seeds, &rates) };
 
+    if args.iter().any(|arg| arg == "--paper") {
+        paper_table(&params);
+        return;
+    }
+
     if args.iter().any(|arg| arg == "--coordination") {
         coordination_report(&sweep(&seed_list), only, &params, verbose);
         return;
@@ -252,6 +257,78 @@ fn coordination_report(
             row.found,
             100.0 * row.events_matched as f64 / row.events_predicted.max(1) as f64,
             100.0 * row.events_matched as f64 / row.events_truth.max(1) as f64
+        );
+    }
+}
+
+/// The paper's qualitative results beside Duet's segmentation of the same tasks (mocap, 60 Hz,
+/// seed 1): the modes in order, idle left out, sequential units with dominant → reference.
+fn paper_table(params: &AnalysisParams) {
+    let tasks = [
+        ("cups", "kitchen 1", "two one-arm units in sequence"),
+        ("profiles", "workshop 1", "uncoordinated"),
+        (
+            "pan_cotransport",
+            "kitchen 2",
+            "synchronous (an initial or final one-arm unit when the hands do not grasp or release together)",
+        ),
+        ("box_cotransport", "workshop 2", "synchronous (likewise)"),
+        (
+            "pan_cover",
+            "kitchen 3",
+            "one arm, uncoordinated, sequential (cover dominant, pan reference), one arm",
+        ),
+        (
+            "assembly",
+            "workshop 3",
+            "sequential during the assembly, then synchronous",
+        ),
+        (
+            "pour",
+            "KIT pouring",
+            "sequential (bottle dominant, cup reference), uncoordinated, one arm",
+        ),
+    ];
+    println!("| task | the paper reports | Duet finds (right-handed) | Duet finds (mirrored) |");
+    println!("|---|---|---|---|");
+    for (scenario, task, paper) in tasks {
+        let found = |mirror: bool| {
+            let case = Case {
+                scenario,
+                noise: duet_synth::Noise::Mocap,
+                rate_hz: 60.0,
+                mirror,
+                seed: 1,
+            };
+            let analysed = analyse(&case, params);
+            let coordination = duet_passes::infer_coordination(
+                &analysed.sampled,
+                &analysed.graphs,
+                &duet_passes::CoordinationParams::default(),
+            );
+            let units =
+                duet_eval::units_as_truth(&coordination, &analysed.graphs, &analysed.sampled);
+            let mut parts: Vec<String> = Vec::new();
+            for unit in units
+                .iter()
+                .filter(|unit| unit.mode != duet_synth::truth::Mode::Idle)
+            {
+                let text = match (unit.dominant.as_deref(), unit.reference.as_deref()) {
+                    (Some(dominant), Some(reference)) => {
+                        format!("{} ({dominant} → {reference})", unit.mode.as_str())
+                    }
+                    _ => unit.mode.as_str().to_owned(),
+                };
+                if parts.last() != Some(&text) || unit.mode == duet_synth::truth::Mode::OneArm {
+                    parts.push(text);
+                }
+            }
+            parts.join(", ")
+        };
+        println!(
+            "| {task} (`{scenario}`) | {paper} | {} | {} |",
+            found(false),
+            found(true)
         );
     }
 }
