@@ -521,3 +521,95 @@ fn the_compiled_timeline_scores_against_the_truth() {
     );
     let _ = std::fs::remove_dir_all(&scratch);
 }
+
+/// Runs `duet compile … --emit timeline` and returns the parsed timeline.
+fn timeline(args: &[&str]) -> serde_json::Value {
+    let mut command = vec!["compile"];
+    command.extend_from_slice(args);
+    command.extend_from_slice(&["--emit", "timeline"]);
+    let run = duet(&command);
+    assert_eq!(run.status, 0, "{}", run.stderr);
+    serde_json::from_str(&run.stdout).expect("json")
+}
+
+#[test]
+fn a_handover_passes_the_object_from_one_arm_to_the_other() {
+    let value = timeline(&["examples/demos/handover.csv"]);
+    let units = value["units"].as_array().expect("units");
+    let handover = units
+        .iter()
+        .find(|unit| unit["mode"] == "synchronous")
+        .expect("a synchronous unit");
+    assert_eq!(handover["handover_from"], "right");
+    let steps: Vec<String> = value["primitives"]
+        .as_array()
+        .expect("primitives")
+        .iter()
+        .filter(|p| p["action"] != "keep_grasp")
+        .map(|p| {
+            format!(
+                "{} {}",
+                p["arm"].as_str().unwrap_or("-"),
+                p["action"].as_str().unwrap_or("-")
+            )
+        })
+        .collect();
+    // The receiving arm grasps before the giving arm lets go.
+    assert_eq!(
+        steps,
+        [
+            "arm_x move",
+            "arm_x grasp",
+            "arm_y move",
+            "arm_y grasp",
+            "arm_x release",
+            "arm_y move",
+            "arm_y release"
+        ],
+        "{value}"
+    );
+}
+
+#[test]
+fn the_manifest_places_the_robots() {
+    let scratch = std::env::temp_dir().join(format!("duet-robots-{}", std::process::id()));
+    std::fs::create_dir_all(&scratch).expect("scratch folder");
+    let recording = scratch.join("pan_cover.csv");
+    std::fs::copy(root().join("examples/demos/pan_cover.csv"), &recording).expect("copy");
+    let manifest = std::fs::read_to_string(root().join("examples/demos/pan_cover.scene.toml"))
+        .expect("manifest");
+    // arm_x stands on the left this time: the left hand's actions go to it.
+    std::fs::write(
+        scratch.join("pan_cover.scene.toml"),
+        format!("{manifest}\n[robots.arm_x]\nposition = [0.0, 0.4, 0.75]\n\n[robots.arm_y]\nposition = [0.0, -0.4, 0.75]\n"),
+    )
+    .expect("write manifest");
+    let value = timeline(&[&recording.to_string_lossy()]);
+    for primitive in value["primitives"].as_array().expect("primitives") {
+        let expected = if primitive["hand"] == "left" {
+            "arm_x"
+        } else {
+            "arm_y"
+        };
+        assert_eq!(primitive["arm"], expected, "{primitive}");
+    }
+    // One arm placed and not the other is an error naming the table.
+    std::fs::write(
+        scratch.join("pan_cover.scene.toml"),
+        format!("{manifest}\n[robots.arm_x]\nposition = [0.0, 0.4, 0.75]\n"),
+    )
+    .expect("write manifest");
+    let run = duet(&[
+        "compile",
+        &recording.to_string_lossy(),
+        "--emit",
+        "timeline",
+    ]);
+    assert_eq!(run.status, 1);
+    assert!(
+        run.stderr.contains("[robots]: only one arm is placed"),
+        "{}",
+        run.stderr
+    );
+    let _ = std::fs::remove_dir_all(&scratch);
+}
