@@ -433,14 +433,21 @@ fn compile_emits_the_scene_timeline() {
     assert_eq!(ho["pose"].as_array().expect("pose").len(), 7);
 }
 
-#[test]
-fn the_manifest_tunes_the_analysis() {
-    let scratch = std::env::temp_dir().join(format!("duet-analysis-{}", std::process::id()));
+/// A copy of the pan_cover demo in a scratch folder of its own, so that a test can give it
+/// another manifest: the folder, the recording, and the shipped manifest's text.
+fn scratch_copy_of_pan_cover(purpose: &str) -> (PathBuf, PathBuf, String) {
+    let scratch = std::env::temp_dir().join(format!("duet-{purpose}-{}", std::process::id()));
     std::fs::create_dir_all(&scratch).expect("scratch folder");
     let recording = scratch.join("pan_cover.csv");
     std::fs::copy(root().join("examples/demos/pan_cover.csv"), &recording).expect("copy");
     let manifest = std::fs::read_to_string(root().join("examples/demos/pan_cover.scene.toml"))
         .expect("manifest");
+    (scratch, recording, manifest)
+}
+
+#[test]
+fn the_manifest_tunes_the_analysis() {
+    let (scratch, recording, manifest) = scratch_copy_of_pan_cover("analysis");
     // Demand more shared information than any motion carries and a dwell longer than the
     // demonstration: nothing is grasped.
     std::fs::write(
@@ -572,12 +579,7 @@ fn a_handover_passes_the_object_from_one_arm_to_the_other() {
 
 #[test]
 fn the_manifest_places_the_robots() {
-    let scratch = std::env::temp_dir().join(format!("duet-robots-{}", std::process::id()));
-    std::fs::create_dir_all(&scratch).expect("scratch folder");
-    let recording = scratch.join("pan_cover.csv");
-    std::fs::copy(root().join("examples/demos/pan_cover.csv"), &recording).expect("copy");
-    let manifest = std::fs::read_to_string(root().join("examples/demos/pan_cover.scene.toml"))
-        .expect("manifest");
+    let (scratch, recording, manifest) = scratch_copy_of_pan_cover("robots");
     // arm_x stands on the left this time: the left hand's actions go to it.
     std::fs::write(
         scratch.join("pan_cover.scene.toml"),

@@ -328,28 +328,9 @@ fn analyse_pair(
         {
             continue;
         }
-        let Some(reference) = median_of(&relative[start..end]) else {
+        let Some(grown) = grow_from_seed(&relative, start, end, tolerance, timing) else {
             continue;
         };
-        // A window centred on a frame sees motion up to half a window away, so a seed overlaps
-        // the approach and the retreat; the grasp is what stays consistent with the seed's
-        // relative pose, grown from the seed's most typical frame.
-        let Some(core) = (start..end)
-            .filter_map(|k| relative[k].map(|r| (k, (r - reference).norm())))
-            .min_by(|a, b| a.1.total_cmp(&b.1))
-            .map(|(k, _)| k)
-        else {
-            continue;
-        };
-        let grown = grow(
-            &relative,
-            reference,
-            core,
-            core + 1,
-            tolerance,
-            timing.max_occlusion,
-            timing.leave,
-        );
         match intervals.last_mut() {
             Some(last) if grown.0 <= last.1 => last.1 = last.1.max(grown.1),
             _ => intervals.push(grown),
@@ -452,6 +433,33 @@ fn dwell_seeds(
 
 /// Grows `start..end` while the relative position stays within `tolerance` of `reference`,
 /// bridging up to `max_gap` unobserved frames.
+/// The interval a seed `start..end` stands for: grown from the seed's most typical frame (the
+/// one closest to its median relative position) while the relative position stays within
+/// `tolerance` of that median. A window centred on a frame sees motion up to half a window
+/// away, so a seed overlaps the approach and the retreat; growing from its core does not.
+fn grow_from_seed(
+    relative: &[Option<Vector3<f64>>],
+    start: usize,
+    end: usize,
+    tolerance: f64,
+    timing: &Timing,
+) -> Option<(usize, usize)> {
+    let reference = median_of(&relative[start..end])?;
+    let core = (start..end)
+        .filter_map(|k| relative[k].map(|r| (k, (r - reference).norm())))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(k, _)| k)?;
+    Some(grow(
+        relative,
+        reference,
+        core,
+        core + 1,
+        tolerance,
+        timing.max_occlusion,
+        timing.leave,
+    ))
+}
+
 fn grow(
     relative: &[Option<Vector3<f64>>],
     reference: Vector3<f64>,

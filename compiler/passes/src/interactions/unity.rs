@@ -12,9 +12,9 @@
 use duet_ir::EntityId;
 use nalgebra::Vector3;
 
-use super::signals::{EntitySignals, median_of, noise_estimate, running_median};
+use super::signals::{EntitySignals, noise_estimate, running_median};
 use super::window::{PrefixMoments, additive_mutual_information};
-use super::{AnalysisParams, Timing, grow, runs_where};
+use super::{AnalysisParams, Timing, grow_from_seed, runs_where};
 
 /// Two objects attached over `start..end`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -133,25 +133,9 @@ fn attached(
         if out.last().is_some_and(|last| start < last.end) {
             continue;
         }
-        let Some(reference) = median_of(&offset[start..end]) else {
+        let Some((from, to)) = grow_from_seed(&offset, start, end, tolerance, timing) else {
             continue;
         };
-        let Some(core) = (start..end)
-            .filter_map(|k| offset[k].map(|o| (k, (o - reference).norm())))
-            .min_by(|x, y| x.1.total_cmp(&y.1))
-            .map(|(k, _)| k)
-        else {
-            continue;
-        };
-        let (from, to) = grow(
-            &offset,
-            reference,
-            core,
-            core + 1,
-            tolerance,
-            timing.max_occlusion,
-            timing.leave,
-        );
         let peak_mi = mi[from..to].iter().copied().fold(0.0, f64::max);
         match out.last_mut() {
             Some(last) if from <= last.end => {
