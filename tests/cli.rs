@@ -615,3 +615,33 @@ fn the_manifest_places_the_robots() {
     );
     let _ = std::fs::remove_dir_all(&scratch);
 }
+
+/// Every recording Duet can read, it can also compile: every example and every valid test
+/// input gives a scene timeline and an Interaction-Unit timeline, the same bytes twice.
+#[test]
+fn compile_every_readable_recording() {
+    let inputs: Vec<String> = recordings("examples")
+        .into_iter()
+        .chain(recordings("tests/data"))
+        .filter(|path| {
+            !Path::new(path)
+                .file_name()
+                .is_some_and(|name| name.to_string_lossy().starts_with("bad_"))
+        })
+        .collect();
+    assert!(inputs.len() > 20, "{inputs:?}");
+    for input in inputs {
+        for emit in ["scene", "timeline"] {
+            let run = duet(&["compile", &input, "--emit", emit]);
+            assert_eq!(run.status, 0, "{input} --emit {emit}: {}", run.stderr);
+            assert!(!run.stderr.contains("panicked"), "{input}: {}", run.stderr);
+            let value: serde_json::Value = serde_json::from_str(&run.stdout).expect("JSON");
+            assert!(value.is_object(), "{input}");
+            let again = duet(&["compile", &input, "--emit", emit]);
+            assert_eq!(
+                run.stdout, again.stdout,
+                "{input} --emit {emit} is deterministic"
+            );
+        }
+    }
+}
