@@ -46,6 +46,9 @@ pub fn run(
             format!("internal error: {error}"),
         ));
     }
+    let (interactions, runs) = (scene.interactions.len(), scene.runs.len());
+    let mut summary =
+        format!("{interactions} interactions in {runs} runs of identical scene graphs");
     let text = match emit {
         Emit::Scene => scene_json(&source, &scene, &loaded.sampled),
         Emit::Timeline => {
@@ -63,6 +66,18 @@ pub fn run(
             ) {
                 eprintln!("warning: {}", warning.message);
             }
+            let modes: Vec<&str> = coordination
+                .units
+                .iter()
+                .filter(|unit| unit.mode != duet_ir::Mode::Idle)
+                .map(|unit| unit.mode.as_str())
+                .collect();
+            summary = format!(
+                "{} units ({}), {} primitives",
+                coordination.units.len(),
+                modes.join(", "),
+                coordination.primitives.len()
+            );
             timeline_json(&source, &coordination, &scene, &loaded.sampled)
         }
     };
@@ -77,9 +92,8 @@ pub fn run(
         // A closed pipe (`duet compile x | head`) is not an error of the recording.
         None => drop(std::io::stdout().write_all(text.as_bytes())),
     }
-    let (interactions, runs) = (scene.interactions.len(), scene.runs.len());
     eprintln!(
-        "{source}: {interactions} interactions in {runs} runs of identical scene graphs{}",
+        "{source}: {summary}{}",
         output.map_or(String::new(), |path| format!(
             ", written to {}",
             path.display()
