@@ -645,3 +645,25 @@ fn compile_every_readable_recording() {
         }
     }
 }
+
+#[test]
+fn the_catalog_prints_the_tree_nodes_model() {
+    let run = duet(&["catalog", "--emit", "btcpp-model"]);
+    assert_eq!(run.status, 0, "{}", run.stderr);
+    assert_eq!(run.stdout, duet_stdlib::catalog::btcpp_model());
+    for id in [
+        "DetectObject",
+        "AtPose",
+        "ExecuteTrajectory",
+        "ExecCoordinatedTrajectory",
+        "Grasp",
+        "Release",
+        "KeepGrasp",
+    ] {
+        assert!(
+            run.stdout.contains(&format!(" ID=\"{id}\">")),
+            "{id} is in the model"
+        );
+    }
+    insta::assert_snapshot!("catalog_btcpp_model", run.stdout);
+}

@@ -44,6 +44,13 @@ enum Command {
         #[arg(short = 'o', long = "output", value_name = "FILE")]
         output: Option<std::path::PathBuf>,
     },
+    /// Print the catalog of custom behaviour-tree nodes that Duet's plans use.
+    Catalog {
+        /// The form: a BehaviorTree.CPP v4 `<TreeNodesModel>` to check node registrations
+        /// against.
+        #[arg(long, value_enum, default_value = "btcpp-model")]
+        emit: CatalogForm,
+    },
     /// Generate a synthetic demonstration with its scene manifest and ground truth.
     Synth(synth::SynthArgs),
     /// Score a predicted timeline against a truth file.
@@ -56,6 +63,13 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+}
+
+/// The forms `duet catalog` prints.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum CatalogForm {
+    /// A BehaviorTree.CPP v4 document holding the `<TreeNodesModel>`.
+    BtcppModel,
 }
 
 /// How to find and read a recording; shared by every command that reads one.
@@ -100,6 +114,14 @@ fn main() -> ExitCode {
             emit,
             output,
         } => compile::run(recording, *emit, output.as_deref()),
+        Command::Catalog {
+            emit: CatalogForm::BtcppModel,
+        } => {
+            use std::io::Write as _;
+            // A closed pipe is not an error of the catalog.
+            let _ = std::io::stdout().write_all(duet_stdlib::catalog::btcpp_model().as_bytes());
+            Ok(())
+        }
         Command::Synth(args) => return synth::exit(synth::run(args)),
         Command::Score {
             prediction,

@@ -24,7 +24,7 @@ const OBJECTS: usize = 20;
 /// byte after the 4-byte encapsulation header).
 fn transform(out: &mut Vec<u8>, stamp_ns: u64, parent: &str, child: &str, values: [f64; 7]) {
     fn align(out: &mut Vec<u8>, n: usize) {
-        while (out.len() - 4) % n != 0 {
+        while !(out.len() - 4).is_multiple_of(n) {
             out.push(0);
         }
     }

@@ -96,23 +96,23 @@ pub fn read(file: &str, bytes: &[u8], options: &ReadOptions) -> Result<Recording
     // With a summary that repeats every channel, the channels are known before any message:
     // check the topics early and find the chunks that hold only channels that are not read.
     let mut skippable = HashMap::new();
-    if let Some(summary) = summary::read(bytes) {
-        if summary.has_every_channel() {
-            reader.preload(&summary)?;
-            reader.channels.check_topics()?;
-            reader.channels.check_pose_channels("")?;
-            for index in &summary.chunk_indexes {
-                // Skip a chunk only when its message index names every channel in it and
-                // none of them is read.
-                let skip = !index.message_index_offsets.is_empty()
-                    && index.message_index_offsets.keys().all(|id| {
-                        reader
-                            .channels
-                            .slot(*id)
-                            .is_some_and(|slot| !reader.channels.list[slot].selected)
-                    });
-                skippable.insert(index.chunk_start_offset, skip);
-            }
+    if let Some(summary) = summary::read(bytes)
+        && summary.has_every_channel()
+    {
+        reader.preload(&summary)?;
+        reader.channels.check_topics()?;
+        reader.channels.check_pose_channels("")?;
+        for index in &summary.chunk_indexes {
+            // Skip a chunk only when its message index names every channel in it and
+            // none of them is read.
+            let skip = !index.message_index_offsets.is_empty()
+                && index.message_index_offsets.keys().all(|id| {
+                    reader
+                        .channels
+                        .slot(*id)
+                        .is_some_and(|slot| !reader.channels.list[slot].selected)
+                });
+            skippable.insert(index.chunk_start_offset, skip);
         }
     }
     let mut skipped_chunks = 0usize;

@@ -739,7 +739,7 @@ fn cdr_transform(
 ) {
     // Alignment is relative to the byte after the 4-byte encapsulation header.
     fn align(out: &mut Vec<u8>, n: usize) {
-        while (out.len() - 4) % n != 0 {
+        while !(out.len() - 4).is_multiple_of(n) {
             out.push(0);
         }
     }

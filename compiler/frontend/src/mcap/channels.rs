@@ -80,10 +80,10 @@ impl NameCache {
         name: &[u8],
         intern: impl FnOnce(&[u8]) -> Result<FrameId, Problem>,
     ) -> Result<FrameId, Problem> {
-        if let Some((cached, id)) = self.slots.get(slot) {
-            if cached == name {
-                return Ok(*id);
-            }
+        if let Some((cached, id)) = self.slots.get(slot)
+            && cached == name
+        {
+            return Ok(*id);
         }
         let id = intern(name)?;
         // Positions beyond a few hundred are not worth caching.

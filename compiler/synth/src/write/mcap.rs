@@ -242,7 +242,7 @@ fn protobuf_message(
 
 /// Pads the CDR body (after the 4-byte encapsulation header) to a multiple of `n`.
 fn align(out: &mut Vec<u8>, n: usize) {
-    while (out.len() - 4) % n != 0 {
+    while !(out.len() - 4).is_multiple_of(n) {
         out.push(0);
     }
 }
