@@ -617,7 +617,8 @@ fn the_manifest_places_the_robots() {
 }
 
 /// Every recording Duet can read, it can also compile: every example and every valid test
-/// input gives a scene timeline and an Interaction-Unit timeline, the same bytes twice.
+/// input gives a scene timeline, an Interaction-Unit timeline and a behaviour tree that the
+/// catalog validates, the same bytes twice.
 #[test]
 fn compile_every_readable_recording() {
     let inputs: Vec<String> = recordings("examples")
@@ -631,12 +632,29 @@ fn compile_every_readable_recording() {
         .collect();
     assert!(inputs.len() > 20, "{inputs:?}");
     for input in inputs {
-        for emit in ["scene", "timeline"] {
+        for emit in ["scene", "timeline", "bt"] {
             let run = duet(&["compile", &input, "--emit", emit]);
+            if emit == "bt" && run.status == 1 {
+                // Recordings where nobody grasps anything have no plan, and say so.
+                assert!(
+                    run.stderr.contains("yields no plan"),
+                    "{input}: {}",
+                    run.stderr
+                );
+                continue;
+            }
             assert_eq!(run.status, 0, "{input} --emit {emit}: {}", run.stderr);
             assert!(!run.stderr.contains("panicked"), "{input}: {}", run.stderr);
-            let value: serde_json::Value = serde_json::from_str(&run.stdout).expect("JSON");
-            assert!(value.is_object(), "{input}");
+            if emit == "bt" {
+                assert!(
+                    run.stdout
+                        .starts_with("<root BTCPP_format=\"4\" main_tree_to_execute=\"Main\">"),
+                    "{input}"
+                );
+            } else {
+                let value: serde_json::Value = serde_json::from_str(&run.stdout).expect("JSON");
+                assert!(value.is_object(), "{input}");
+            }
             let again = duet(&["compile", &input, "--emit", emit]);
             assert_eq!(
                 run.stdout, again.stdout,
@@ -666,4 +684,14 @@ fn the_catalog_prints_the_tree_nodes_model() {
         );
     }
     insta::assert_snapshot!("catalog_btcpp_model", run.stdout);
+}
+
+/// The behaviour tree of every shipped demonstration, as a snapshot a reviewer reads.
+#[test]
+fn behaviour_trees_of_the_demos() {
+    for demo in recordings("examples/demos") {
+        let run = duet(&["compile", &demo, "--emit", "bt"]);
+        assert_eq!(run.status, 0, "{demo}: {}", run.stderr);
+        insta::assert_snapshot!(format!("bt_{}", snapshot_name(&demo)), run.stdout);
+    }
 }

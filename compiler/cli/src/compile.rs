@@ -26,8 +26,11 @@ use crate::load::load;
 pub enum Emit {
     /// The per-frame scene graphs of both hands, run-length compressed (JSON).
     Scene,
-    /// The Interaction Units with their coordination modes (JSON, the truth files' schema).
+    /// The Interaction Units with their coordination modes and primitives (JSON, the truth
+    /// files' schema).
     Timeline,
+    /// The plan as a BehaviorTree.CPP v4 XML document.
+    Bt,
 }
 
 /// Runs `duet compile`.
@@ -51,7 +54,7 @@ pub fn run(
         format!("{interactions} interactions in {runs} runs of identical scene graphs");
     let text = match emit {
         Emit::Scene => scene_json(&source, &scene, &loaded.sampled),
-        Emit::Timeline => {
+        Emit::Timeline | Emit::Bt => {
             let mut coordination =
                 infer_coordination(&loaded.sampled, &scene, &CoordinationParams::default());
             coordination.primitives = extract_primitives(&coordination, &scene, &loaded.sampled);
@@ -78,7 +81,27 @@ pub fn run(
                 modes.join(", "),
                 coordination.primitives.len()
             );
-            timeline_json(&source, &coordination, &scene, &loaded.sampled)
+            if emit == Emit::Bt && coordination.primitives.is_empty() {
+                return Err(ReadError::new(
+                    &source,
+                    Place::File,
+                    "no hand grasps anything in the demonstration, so it yields no plan",
+                )
+                .expected("a recording in which a hand manipulates an object (see `duet compile --emit scene`)"));
+            }
+            if emit == Emit::Bt {
+                let plan = duet_passes::lower_plan(&coordination, &scene, &loaded.sampled);
+                let plan = duet_backends::validate(plan).map_err(|error| {
+                    ReadError::new(
+                        &source,
+                        Place::File,
+                        format!("internal error: the plan is invalid: {error}"),
+                    )
+                })?;
+                duet_backends::btcpp::emit(&plan)
+            } else {
+                timeline_json(&source, &coordination, &scene, &loaded.sampled)
+            }
         }
     };
     match output {

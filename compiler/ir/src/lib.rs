@@ -11,12 +11,14 @@
 //! nothing else.
 
 pub mod coordination;
+pub mod plan;
 pub mod recording;
 pub mod sampled;
 pub mod scene;
 pub mod validate;
 
 pub use coordination::{Action, Arm, Coordination, InteractionUnit, Mode, Primitive, Robots};
+pub use plan::{Plan, PlanNode, PlanTree, PortValue};
 pub use recording::{
     Entity, EntityId, Pose, Recording, RecordingBuilder, Role, SourceFormat, TimeSource, Track,
     Warning,

@@ -6,9 +6,11 @@
 pub mod condition;
 pub mod coordination;
 pub mod interactions;
+pub mod plan;
 pub mod primitives;
 
 pub use condition::{ConditioningParams, condition};
 pub use coordination::{CoordinationParams, infer_coordination};
 pub use interactions::{AnalysisParams, detect_interactions};
+pub use plan::{lower_plan, pose_text};
 pub use primitives::{PANDA_REACH_M, allocate_arms, default_robots, extract_primitives};

@@ -1,0 +1,357 @@
+//! Lowering the Interaction Units and their primitives into a plan (the paper's section
+//! II-D): one subtree per unit that has actions, run in order under the main tree.
+//!
+//! - **one arm**: a sequence of the arm's actions;
+//! - **uncoordinated**: a parallel node over one sequence per arm;
+//! - **synchronous**: one sequence: both arms reach and grasp, the object moves on one path
+//!   (`ExecCoordinatedTrajectory`), releases follow;
+//! - **sequential**: a parallel node over the dominant arm's sequence and the reference arm
+//!   holding on (`KeepGrasp`) until the dominant object is at the reference (`ObjectAt`), in a
+//!   `RetryUntilSuccessful` without limit;
+//! - a move to an object is `DetectObject` then a fallback of `AtPose` (already there) and
+//!   `ExecuteTrajectory`; a move of a held object to its target goes to target × θ_OO × θ_HO.
+//!
+//! Leaves name catalog nodes by ID; the backends check them against the catalog.
+
+use duet_ir::{
+    Action, Arm, Coordination, Mode, Node, Plan, PlanNode, PlanTree, PortValue, Pose, Primitive,
+    SampledRecording, SceneGraphs, Side,
+};
+
+use crate::coordination::members;
+
+/// The name of a node for plans and blackboard keys: an object's name, or a unity's members
+/// joined by `+` in alphabetical order.
+pub fn node_name(node: Node, scene: &SceneGraphs, sampled: &SampledRecording) -> String {
+    let mut names: Vec<&str> = members(node, scene)
+        .iter()
+        .map(|id| {
+            sampled
+                .entities
+                .get(id.index())
+                .map_or("(unknown)", |entity| entity.name.as_str())
+        })
+        .collect();
+    names.sort_unstable();
+    names.join("+")
+}
+
+/// A pose as the catalog's text form, `x;y;z;qx;qy;qz;qw`, rounded to a micrometre.
+pub fn pose_text(pose: &Pose) -> String {
+    let t = pose.translation.vector;
+    let q = pose.rotation.quaternion().coords;
+    let fixed = |v: f64| {
+        let rounded = (v * 1e6).round() / 1e6;
+        let rounded = if rounded == 0.0 { 0.0 } else { rounded };
+        format!("{rounded}")
+    };
+    [t.x, t.y, t.z, q.x, q.y, q.z, q.w].map(fixed).join(";")
+}
+
+struct Lowering<'a> {
+    scene: &'a SceneGraphs,
+    sampled: &'a SampledRecording,
+    /// Unique leaf names so far.
+    count: usize,
+    /// Blackboard key of each object's pose, by object name.
+    keys: Vec<(String, String)>,
+    /// The HO θ of each arm's current grasp.
+    grasp: [Option<Pose>; 2],
+}
+
+impl Lowering<'_> {
+    fn name(&self, node: Node) -> String {
+        node_name(node, self.scene, self.sampled)
+    }
+
+    /// The blackboard key of an object's pose: its name with everything but letters, digits and
+    /// `_` replaced, made unique.
+    fn key(&mut self, object: &str) -> String {
+        if let Some((_, key)) = self.keys.iter().find(|(name, _)| name == object) {
+            return key.clone();
+        }
+        let base: String = object
+            .chars()
+            .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
+            .collect();
+        let mut key = format!("{base}_pose");
+        let mut n = 2;
+        while self.keys.iter().any(|(_, existing)| *existing == key) {
+            key = format!("{base}_pose_{n}");
+            n += 1;
+        }
+        self.keys.push((object.to_owned(), key.clone()));
+        key
+    }
+
+    fn leaf(&mut self, id: &str, what: &str, ports: Vec<(&str, PortValue)>) -> PlanNode {
+        self.count += 1;
+        let safe: String = what
+            .chars()
+            .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
+            .collect();
+        PlanNode::Leaf {
+            id: id.to_owned(),
+            name: format!("{id}_{safe}_{}", self.count),
+            ports: ports
+                .into_iter()
+                .map(|(name, value)| (name.to_owned(), value))
+                .collect(),
+        }
+    }
+
+    /// Detects `target` and brings `arm`'s gripper to target × offset, unless it is there.
+    fn move_to(&mut self, arm: Arm, target: &str, offset: &Pose) -> PlanNode {
+        let key = self.key(target);
+        let arm_text = PortValue::Literal(arm.as_str().to_owned());
+        let detect = self.leaf(
+            "DetectObject",
+            target,
+            vec![
+                ("object", PortValue::Literal(target.to_owned())),
+                ("pose", PortValue::Key(key.clone())),
+            ],
+        );
+        let at = self.leaf(
+            "AtPose",
+            target,
+            vec![
+                ("arm", arm_text.clone()),
+                ("target", PortValue::Key(key.clone())),
+                ("offset", PortValue::Literal(pose_text(offset))),
+            ],
+        );
+        let go = self.leaf(
+            "ExecuteTrajectory",
+            target,
+            vec![
+                ("arm", arm_text),
+                ("target", PortValue::Key(key)),
+                ("offset", PortValue::Literal(pose_text(offset))),
+            ],
+        );
+        PlanNode::Sequence(vec![detect, PlanNode::Fallback(vec![at, go])])
+    }
+
+    fn arm_leaf(&mut self, id: &str, arm: Arm, object: &str) -> PlanNode {
+        self.leaf(
+            id,
+            object,
+            vec![
+                ("arm", PortValue::Literal(arm.as_str().to_owned())),
+                ("object", PortValue::Literal(object.to_owned())),
+            ],
+        )
+    }
+
+    /// The nodes of one primitive of one arm.
+    fn primitive(&mut self, primitive: &Primitive, arm: Arm) -> Vec<PlanNode> {
+        let object = self.name(primitive.object);
+        let side = primitive.hand as usize;
+        match (primitive.action, primitive.target) {
+            (Action::Move, None) => {
+                // θ is the hand in the object's frame: the gripper's pose to reach.
+                self.grasp[side] = Some(primitive.pose);
+                vec![self.move_to(arm, &object, &primitive.pose)]
+            }
+            (Action::Move, Some(target)) => {
+                let target = self.name(target);
+                let offset = primitive.pose * self.grasp[side].unwrap_or_else(Pose::identity);
+                vec![self.move_to(arm, &target, &offset)]
+            }
+            (Action::Grasp, _) => vec![self.arm_leaf("Grasp", arm, &object)],
+            (Action::Release, _) => vec![self.arm_leaf("Release", arm, &object)],
+            (Action::KeepGrasp, _) => vec![self.arm_leaf("KeepGrasp", arm, &object)],
+        }
+    }
+
+    fn sequence_of(&mut self, primitives: &[&Primitive], side: Side) -> Vec<PlanNode> {
+        let mut nodes = Vec::new();
+        for primitive in primitives.iter().filter(|primitive| primitive.hand == side) {
+            let arm = primitive
+                .arm
+                .unwrap_or(if side == Side::Right { Arm::X } else { Arm::Y });
+            nodes.extend(self.primitive(primitive, arm));
+        }
+        nodes
+    }
+
+    fn unit(
+        &mut self,
+        coordination: &Coordination,
+        index: usize,
+        primitives: &[&Primitive],
+    ) -> PlanNode {
+        let unit = &coordination.units[index];
+        let arm_of = |side: Side| {
+            primitives
+                .iter()
+                .find(|p| p.hand == side)
+                .and_then(|p| p.arm)
+                .unwrap_or(if side == Side::Right { Arm::X } else { Arm::Y })
+        };
+        let right = self.sequence_of(primitives, Side::Right);
+        let left = self.sequence_of(primitives, Side::Left);
+        match unit.mode {
+            Mode::Synchronous => {
+                // A shared move of one object by both hands is one coordinated trajectory.
+                let shared: Vec<&&Primitive> = primitives
+                    .iter()
+                    .filter(|p| p.action == Action::Move && p.target.is_some())
+                    .collect();
+                let mut nodes = Vec::new();
+                let (mut reaches, mut releases): (Vec<&Primitive>, Vec<&Primitive>) =
+                    (Vec::new(), Vec::new());
+                for primitive in primitives.iter().copied() {
+                    match (primitive.action, primitive.target) {
+                        (Action::Move, Some(_)) => {}
+                        (Action::Release, _) => releases.push(primitive),
+                        _ => reaches.push(primitive),
+                    }
+                }
+                for primitive in reaches {
+                    let arm = primitive.arm.unwrap_or(arm_of(primitive.hand));
+                    nodes.extend(self.primitive(primitive, arm));
+                }
+                if let Some(first) = shared.first() {
+                    let object = self.name(first.object);
+                    let target = self.name(first.target.unwrap_or(first.object));
+                    let key = self.key(&target);
+                    let detect = self.leaf(
+                        "DetectObject",
+                        &target,
+                        vec![
+                            ("object", PortValue::Literal(target.clone())),
+                            ("pose", PortValue::Key(key.clone())),
+                        ],
+                    );
+                    let carry = self.leaf(
+                        "ExecCoordinatedTrajectory",
+                        &object,
+                        vec![
+                            (
+                                "arm_a",
+                                PortValue::Literal(arm_of(Side::Right).as_str().to_owned()),
+                            ),
+                            (
+                                "arm_b",
+                                PortValue::Literal(arm_of(Side::Left).as_str().to_owned()),
+                            ),
+                            ("object", PortValue::Literal(object.clone())),
+                            ("target", PortValue::Key(key)),
+                            ("relative", PortValue::Literal(pose_text(&first.pose))),
+                        ],
+                    );
+                    nodes.push(detect);
+                    nodes.push(carry);
+                }
+                for primitive in releases {
+                    let arm = primitive.arm.unwrap_or(arm_of(primitive.hand));
+                    nodes.extend(self.primitive(primitive, arm));
+                }
+                PlanNode::Sequence(nodes)
+            }
+            Mode::Sequential => {
+                let (Some(dominant), Some(reference)) = (unit.dominant, unit.reference) else {
+                    return PlanNode::Sequence([right, left].concat());
+                };
+                let dominant_side = if unit.right == Some(dominant) {
+                    Side::Right
+                } else {
+                    Side::Left
+                };
+                let reference_side = dominant_side.other();
+                let (dominant_nodes, mut reference_nodes) = if dominant_side == Side::Right {
+                    (right, left)
+                } else {
+                    (left, right)
+                };
+                let reference_name = self.name(reference);
+                let dominant_name = self.name(dominant);
+                let relative = primitives
+                    .iter()
+                    .find(|p| {
+                        p.hand == dominant_side && p.action == Action::Move && p.target.is_some()
+                    })
+                    .map_or_else(Pose::identity, |p| p.pose);
+                let keep = self.arm_leaf("KeepGrasp", arm_of(reference_side), &reference_name);
+                let there = self.leaf(
+                    "ObjectAt",
+                    &dominant_name,
+                    vec![
+                        ("object", PortValue::Literal(dominant_name.clone())),
+                        ("reference", PortValue::Literal(reference_name.clone())),
+                        ("relative", PortValue::Literal(pose_text(&relative))),
+                    ],
+                );
+                reference_nodes.push(PlanNode::RetryUntilSuccess(Box::new(PlanNode::Sequence(
+                    vec![keep, there],
+                ))));
+                parallel(vec![
+                    PlanNode::Sequence(dominant_nodes),
+                    PlanNode::Sequence(reference_nodes),
+                ])
+            }
+            Mode::Uncoordinated if !right.is_empty() && !left.is_empty() => {
+                parallel(vec![PlanNode::Sequence(right), PlanNode::Sequence(left)])
+            }
+            Mode::Idle | Mode::OneArm | Mode::Uncoordinated => {
+                PlanNode::Sequence([right, left].concat())
+            }
+        }
+    }
+}
+
+/// A parallel node over the non-empty `children` (BehaviorTree.CPP refuses empty control
+/// nodes); one child alone needs no parallel node.
+fn parallel(children: Vec<PlanNode>) -> PlanNode {
+    let mut children: Vec<PlanNode> = children
+        .into_iter()
+        .filter(|child| !matches!(child, PlanNode::Sequence(nodes) if nodes.is_empty()))
+        .collect();
+    match children.len() {
+        1 => children.remove(0),
+        _ => PlanNode::Parallel {
+            success: children.len(),
+            children,
+        },
+    }
+}
+
+/// The plan for `coordination` (whose primitives have their arms).
+pub fn lower_plan(
+    coordination: &Coordination,
+    scene: &SceneGraphs,
+    sampled: &SampledRecording,
+) -> Plan {
+    let mut lowering = Lowering {
+        scene,
+        sampled,
+        count: 0,
+        keys: Vec::new(),
+        grasp: [None, None],
+    };
+    let mut trees = Vec::new();
+    let mut main = Vec::new();
+    for index in 0..coordination.units.len() {
+        let primitives: Vec<&Primitive> = coordination
+            .primitives
+            .iter()
+            .filter(|p| p.unit == index)
+            .collect();
+        if primitives.is_empty() {
+            continue;
+        }
+        let unit = &coordination.units[index];
+        let id = format!("Unit{index}_{}", unit.mode.as_str());
+        let root = lowering.unit(coordination, index, &primitives);
+        main.push(PlanNode::SubTree(id.clone()));
+        trees.push(PlanTree { id, root });
+    }
+    let mut all = vec![PlanTree {
+        id: "Main".into(),
+        root: PlanNode::Sequence(main),
+    }];
+    all.extend(trees);
+    Plan { trees: all }
+}
