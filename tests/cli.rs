@@ -635,9 +635,11 @@ fn compile_every_readable_recording() {
         for emit in ["scene", "timeline", "bt"] {
             let run = duet(&["compile", &input, "--emit", emit]);
             if emit == "bt" && run.status == 1 {
-                // Recordings where nobody grasps anything have no plan, and say so.
+                // Recordings where nobody grasps anything, or a hand never lets go, have no
+                // plan, and say so (naming the entity and the time).
                 assert!(
-                    run.stderr.contains("yields no plan"),
+                    run.stderr.contains("yields no plan")
+                        || run.stderr.contains("never releases it"),
                     "{input}: {}",
                     run.stderr
                 );

@@ -89,6 +89,39 @@ pub fn run(
                 )
                 .expected("a recording in which a hand manipulates an object (see `duet compile --emit scene`)"));
             }
+            if emit == Emit::Bt
+                && let Some(last) = coordination.units.last()
+            {
+                for (side, held) in [(Side::Right, last.right), (Side::Left, last.left)] {
+                    let Some(held) = held else { continue };
+                    // Since when: the start of the run of units in which this hand holds it.
+                    let since = coordination
+                        .units
+                        .iter()
+                        .rev()
+                        .take_while(|unit| {
+                            if side == Side::Right {
+                                unit.right.is_some()
+                            } else {
+                                unit.left.is_some()
+                            }
+                        })
+                        .last()
+                        .map_or(last.start, |unit| unit.start);
+                    return Err(ReadError::new(
+                        &source,
+                        Place::Entity {
+                            name: node_name(held, &scene, &loaded.sampled),
+                            time_s: Some(loaded.sampled.clock.time(since)),
+                        },
+                        format!(
+                            "the {} hand holds it from here to the end of the recording and never releases it, so the plan would end with an arm still holding",
+                            side.as_str()
+                        ),
+                    )
+                    .expected("a demonstration that ends with both hands free"));
+                }
+            }
             if emit == Emit::Bt {
                 let plan = duet_passes::lower_plan(&coordination, &scene, &loaded.sampled);
                 let plan = duet_backends::validate(plan).map_err(|error| {
