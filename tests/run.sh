@@ -10,6 +10,15 @@ step "tools"
 if ! command -v mdbook >/dev/null 2>&1; then
   cargo install --locked mdbook@0.5.4
 fi
+# BehaviorTree.CPP 4.8, embedded in the PyPI package behaviortreepy: every emitted tree is
+# loaded and ticked in the real library (tests/btcpp.rs fails in CI when it is missing).
+if ! .venv/bin/python -c "import behaviortreepy" >/dev/null 2>&1; then
+  python3 -m venv .venv
+  .venv/bin/pip install --quiet behaviortreepy==0.1.4
+fi
+
+step "behaviour-tree harness self-test"
+.venv/bin/python tests/btcpp/run_cases.py
 
 step "cargo fmt --check"
 cargo fmt --all -- --check

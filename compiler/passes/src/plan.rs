@@ -213,7 +213,17 @@ impl Lowering<'_> {
                     let arm = primitive.arm.unwrap_or(arm_of(primitive.hand));
                     nodes.extend(self.primitive(primitive, arm));
                 }
-                if let Some(first) = shared.first() {
+                // Both hands' moves of the shared object are one carry per target, in order.
+                let mut carried: Vec<(String, String)> = Vec::new();
+                for first in &shared {
+                    let pair = (
+                        self.name(first.object),
+                        self.name(first.target.unwrap_or(first.object)),
+                    );
+                    if carried.last() == Some(&pair) {
+                        continue;
+                    }
+                    carried.push(pair);
                     let object = self.name(first.object);
                     let target = self.name(first.target.unwrap_or(first.object));
                     let key = self.key(&target);

@@ -95,6 +95,9 @@ pub fn extract_primitives(
     sampled: &SampledRecording,
 ) -> Vec<Primitive> {
     let mut primitives = Vec::new();
+    // What each hand closed on: it releases and keeps holding that object, even after the
+    // object became part of a unity (the grasp of profile_a holds the assembly).
+    let mut grasped: [Option<Node>; 2] = [None, None];
     let hand_pose = |side: Side, frame: usize| {
         scene
             .hand(side)
@@ -118,7 +121,7 @@ pub fn extract_primitives(
                     action: Action::Release,
                     hand: side,
                     arm: None,
-                    object: held,
+                    object: grasped[side as usize].take().unwrap_or(held),
                     target: None,
                     pose: Pose::identity(),
                     world: hand_pose(side, unit.start.saturating_sub(1))
@@ -126,6 +129,7 @@ pub fn extract_primitives(
                 });
             }
             if changed && let Some(object) = now {
+                grasped[side as usize] = Some(object);
                 let theta = hand_object_at(scene, side, object, unit.start)
                     .map_or_else(Pose::identity, |i| i.relative_pose);
                 let world = hand_pose(side, unit.start).unwrap_or_else(Pose::identity);
@@ -200,12 +204,54 @@ pub fn extract_primitives(
                     action: Action::KeepGrasp,
                     hand: side,
                     arm: None,
-                    object,
+                    object: grasped[side as usize].unwrap_or(object),
                     target: None,
                     pose: Pose::identity(),
                     world: hand_pose(side, unit.start).unwrap_or_else(Pose::identity),
                 });
             }
+        }
+    }
+    // A sequential unit brings the dominant object to the reference even when no rest is seen
+    // (an assembly: the parts become one unity instead): then the move is the dominant's pose
+    // in the reference's frame at the end of the unit.
+    for (index, unit) in coordination.units.iter().enumerate() {
+        let (Some(dominant), Some(reference)) = (unit.dominant, unit.reference) else {
+            continue;
+        };
+        let hand = if unit.right == Some(dominant) {
+            Side::Right
+        } else {
+            Side::Left
+        };
+        let moved = primitives.iter().any(|p| {
+            p.unit == index && p.hand == hand && p.action == Action::Move && p.target.is_some()
+        });
+        let (Some(dominant_id), Some(reference_id)) =
+            (object_at(dominant, scene), object_at(reference, scene))
+        else {
+            continue;
+        };
+        let last = unit.end.saturating_sub(1);
+        let (Some(dominant_pose), Some(reference_pose)) = (
+            sampled.tracks[dominant_id.index()].pose(last),
+            sampled.tracks[reference_id.index()].pose(last),
+        ) else {
+            continue;
+        };
+        if !moved {
+            primitives.push(Primitive {
+                unit: index,
+                frame: last,
+                mode: unit.mode,
+                action: Action::Move,
+                hand,
+                arm: None,
+                object: dominant,
+                target: Some(Node::Object(reference_id)),
+                pose: reference_pose.inverse() * dominant_pose,
+                world: *dominant_pose,
+            });
         }
     }
     primitives.sort_by_key(|primitive| {

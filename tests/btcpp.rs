@@ -1,0 +1,188 @@
+//! Every emitted behaviour tree in the real BehaviorTree.CPP 4.8 (the PyPI package
+//! `behaviortreepy`, installed by `tests/run.sh` into `.venv`), each in its own process:
+//! `tests/btcpp/check_tree.py` checks the ports against the catalog, loads the tree, ticks it
+//! to SUCCESS against a symbolic world (arms, grasps, what rests where), and checks that every
+//! object ends where the demonstration put it.
+//!
+//! Trees: every shipped demonstration, and every scenario × noise × mirror made with
+//! `duet synth`. Without the engine the test fails when `CI` is set, and says it skipped
+//! otherwise.
+
+// A test that cannot run its command should stop right there.
+#![allow(clippy::expect_used)]
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .canonicalize()
+        .expect("repository root")
+}
+
+fn python() -> Option<PathBuf> {
+    let venv = root().join(".venv/bin/python");
+    let usable = |python: &Path| {
+        Command::new(python)
+            .args(["-c", "import behaviortreepy"])
+            .status()
+            .is_ok_and(|status| status.success())
+    };
+    usable(&venv).then_some(venv)
+}
+
+fn duet(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_duet"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("run duet")
+}
+
+/// The rests the demonstration ends with, from the timeline's primitives, object by object:
+/// each object's last move with a target; a unity's move carries its members, except a member
+/// resting on another member, which keeps its place on it.
+fn expected_rests(timeline: &serde_json::Value) -> serde_json::Value {
+    let mut rests: std::collections::BTreeMap<String, String> = std::collections::BTreeMap::new();
+    for primitive in timeline["primitives"].as_array().expect("primitives") {
+        if primitive["action"] == "move"
+            && let (Some(object), Some(target)) =
+                (primitive["object"].as_str(), primitive["target"].as_str())
+        {
+            let members: Vec<&str> = object.split('+').collect();
+            for member in &members {
+                let on_member = rests
+                    .get(*member)
+                    .is_some_and(|support| members.contains(&support.as_str()));
+                if members.len() == 1 || !on_member {
+                    rests.insert((*member).to_owned(), target.to_owned());
+                }
+            }
+        }
+    }
+    serde_json::json!({ "rests": rests })
+}
+
+fn check(python: &Path, recording: &str, scratch: &Path, label: &str) -> Result<(), String> {
+    let plan = scratch.join(format!("{label}.xml"));
+    let bt = duet(&[
+        "compile",
+        recording,
+        "--emit",
+        "bt",
+        "-o",
+        &plan.to_string_lossy(),
+    ]);
+    if !bt.status.success() {
+        return Err(format!(
+            "{label}: duet compile --emit bt failed: {}",
+            String::from_utf8_lossy(&bt.stderr)
+        ));
+    }
+    let timeline = duet(&["compile", recording, "--emit", "timeline"]);
+    let timeline: serde_json::Value =
+        serde_json::from_slice(&timeline.stdout).expect("timeline JSON");
+    let expect = scratch.join(format!("{label}.expect.json"));
+    std::fs::write(&expect, expected_rests(&timeline).to_string()).expect("write expectations");
+    let run = Command::new(python)
+        .arg(root().join("tests/btcpp/check_tree.py"))
+        .arg(&plan)
+        .arg("--expect")
+        .arg(&expect)
+        .output()
+        .expect("run the harness");
+    if run.status.success() {
+        Ok(())
+    } else {
+        Err(format!(
+            "{label}: {}{}",
+            String::from_utf8_lossy(&run.stdout),
+            String::from_utf8_lossy(&run.stderr)
+        ))
+    }
+}
+
+#[test]
+fn every_tree_runs_in_behaviortree_cpp() {
+    let Some(python) = python() else {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "BehaviorTree.CPP (the Python package behaviortreepy in .venv) is missing; tests/run.sh installs it"
+        );
+        eprintln!(
+            "skipped: behaviortreepy is not installed in .venv (bash tests/run.sh installs it)"
+        );
+        return;
+    };
+    let scratch = std::env::temp_dir().join(format!("duet-btcpp-{}", std::process::id()));
+    std::fs::create_dir_all(&scratch).expect("scratch folder");
+    let mut failures = Vec::new();
+    let mut checked = 0;
+    let mut demos: Vec<PathBuf> = std::fs::read_dir(root().join("examples/demos"))
+        .expect("demos")
+        .flatten()
+        .map(|entry| entry.path())
+        .filter(|path| {
+            let name = path.to_string_lossy();
+            (name.ends_with(".csv") || name.ends_with(".mcap")) && !name.ends_with(".truth.json")
+        })
+        .collect();
+    demos.sort();
+    for demo in &demos {
+        let label = demo
+            .file_name()
+            .map(|name| name.to_string_lossy().replace('.', "_"))
+            .unwrap_or_default();
+        checked += 1;
+        if let Err(error) = check(&python, &demo.to_string_lossy(), &scratch, &label) {
+            failures.push(error);
+        }
+    }
+    let scenarios = [
+        "cups",
+        "profiles",
+        "pan_cotransport",
+        "box_cotransport",
+        "pan_cover",
+        "assembly",
+        "pour",
+        "stir",
+        "handover",
+        "tray",
+        "wipe",
+    ];
+    for scenario in scenarios {
+        for noise in ["mocap", "markerless"] {
+            for mirror in [false, true] {
+                let label = format!("{scenario}_{noise}{}", if mirror { "_mirror" } else { "" });
+                let recording = scratch.join(format!("{label}.csv"));
+                let mut args = vec![
+                    "synth", scenario, "--seed", "5", "--noise", noise, "--rate", "60",
+                ];
+                if mirror {
+                    args.push("--mirror");
+                }
+                let out = recording.to_string_lossy().into_owned();
+                args.extend(["-o", &out]);
+                let made = duet(&args);
+                assert!(
+                    made.status.success(),
+                    "{label}: {}",
+                    String::from_utf8_lossy(&made.stderr)
+                );
+                checked += 1;
+                if let Err(error) = check(&python, &out, &scratch, &label) {
+                    failures.push(error);
+                }
+            }
+        }
+    }
+    let _ = std::fs::remove_dir_all(&scratch);
+    assert!(
+        failures.is_empty(),
+        "{} of {checked} trees failed:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
+}

@@ -1,0 +1,84 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<root BTCPP_format="4" main_tree_to_execute="Main">
+  <BehaviorTree ID="Main">
+    <Sequence name="cover_the_pan">
+      <SubTree ID="HoldPan" _autoremap="true"/>
+      <Parallel name="place_while_holding" success_count="2" failure_count="1">
+        <RetryUntilSuccessful name="hold_until_covered" num_attempts="-1">
+          <Sequence name="hold_step">
+            <KeepGrasp name="keep_pan" arm="arm_y" object="pan"/>
+            <ObjectAt name="cover_on_pan" object="cover" reference="pan" relative="0;0;0.03;0;0;0;1"/>
+          </Sequence>
+        </RetryUntilSuccessful>
+        <SubTree ID="PlaceCover" _autoremap="true"/>
+      </Parallel>
+      <Release name="release_pan" arm="arm_y" object="pan"/>
+    </Sequence>
+  </BehaviorTree>
+  <BehaviorTree ID="HoldPan">
+    <Sequence name="hold_pan">
+      <DetectObject name="detect_pan" object="pan" pose="{pan_pose}"/>
+      <ExecuteTrajectory name="reach_pan" arm="arm_y" target="{pan_pose}" offset="0.15;0;0.05;0;0;0;1"/>
+      <Grasp name="grasp_pan" arm="arm_y" object="pan" force_n="40"/>
+    </Sequence>
+  </BehaviorTree>
+  <BehaviorTree ID="PlaceCover">
+    <Sequence name="place_cover">
+      <DetectObject name="detect_cover" object="cover" pose="{cover_pose}"/>
+      <ExecuteTrajectory name="reach_cover" arm="arm_x" target="{cover_pose}"/>
+      <AtPose name="at_cover" arm="arm_x" target="{cover_pose}"/>
+      <Grasp name="grasp_cover" arm="arm_x" object="cover"/>
+      <ExecuteTrajectory name="carry_cover" arm="arm_x" target="{pan_pose}" offset="0;0;0.03;0;0;0;1"/>
+      <Release name="release_cover" arm="arm_x" object="cover"/>
+    </Sequence>
+  </BehaviorTree>
+  <TreeNodesModel>
+    <Action ID="DetectObject">
+      <input_port name="object" type="std::string">the object acted on</input_port>
+      <output_port name="pose" type="duet::Pose">the object&apos;s pose in the world frame</output_port>
+    </Action>
+    <Condition ID="AtPose">
+      <input_port name="arm" type="std::string">the arm that acts: arm_x or arm_y</input_port>
+      <input_port name="target" type="duet::Pose">the pose of the thing to be at (world frame)</input_port>
+      <input_port name="offset" type="duet::Pose" default="0;0;0;0;0;0;1">the gripper&apos;s pose in the target&apos;s frame</input_port>
+      <input_port name="tolerance_m" type="double" default="0.01">how close counts as there</input_port>
+    </Condition>
+    <Action ID="ExecuteTrajectory">
+      <input_port name="arm" type="std::string">the arm that acts: arm_x or arm_y</input_port>
+      <input_port name="target" type="duet::Pose">the pose of the thing to go to (world frame)</input_port>
+      <input_port name="offset" type="duet::Pose" default="0;0;0;0;0;0;1">the gripper&apos;s pose in the target&apos;s frame</input_port>
+    </Action>
+    <Action ID="ExecCoordinatedTrajectory">
+      <input_port name="arm_a" type="std::string">one arm holding the object</input_port>
+      <input_port name="arm_b" type="std::string">the other arm holding the object</input_port>
+      <input_port name="object" type="std::string">the object acted on</input_port>
+      <input_port name="target" type="duet::Pose">the pose of what the object goes onto (world frame)</input_port>
+      <input_port name="relative" type="duet::Pose">the object&apos;s final pose in the target&apos;s frame</input_port>
+    </Action>
+    <Action ID="Grasp">
+      <input_port name="arm" type="std::string">the arm that acts: arm_x or arm_y</input_port>
+      <input_port name="object" type="std::string">the object acted on</input_port>
+      <input_port name="force_n" type="double" default="20">the grasp force</input_port>
+    </Action>
+    <Action ID="Release">
+      <input_port name="arm" type="std::string">the arm that acts: arm_x or arm_y</input_port>
+      <input_port name="object" type="std::string">the object acted on</input_port>
+    </Action>
+    <Action ID="KeepGrasp">
+      <input_port name="arm" type="std::string">the arm that acts: arm_x or arm_y</input_port>
+      <input_port name="object" type="std::string">the object acted on</input_port>
+    </Action>
+    <Condition ID="ObjectAt">
+      <input_port name="object" type="std::string">the object acted on</input_port>
+      <input_port name="reference" type="std::string">the object it should be at</input_port>
+      <input_port name="relative" type="duet::Pose">the object&apos;s pose in the reference&apos;s frame</input_port>
+      <input_port name="tolerance_m" type="double" default="0.01">how close counts as there</input_port>
+    </Condition>
+    <Action ID="MotionPattern">
+      <input_port name="arm" type="std::string">the arm that acts: arm_x or arm_y</input_port>
+      <input_port name="object" type="std::string">the object acted on</input_port>
+      <input_port name="pattern" type="std::string">the kind of motion: wipe, pour, stir, …</input_port>
+      <input_port name="reference" type="std::string">what the motion acts on</input_port>
+    </Action>
+  </TreeNodesModel>
+</root>
