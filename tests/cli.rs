@@ -455,14 +455,14 @@ fn the_manifest_tunes_the_analysis() {
         format!("{manifest}\n[analysis]\nmi_threshold_bits = 100.0\ndwell_s = 100.0\n"),
     )
     .expect("write manifest");
-    let run = duet(&["compile", &recording.to_string_lossy()]);
+    let run = duet(&["compile", &recording.to_string_lossy(), "--emit", "scene"]);
     assert_eq!(run.status, 0, "{}", run.stderr);
     assert!(
         !run.stdout.contains("\"relation\""),
         "no edge at all:\n{}",
         run.stdout
     );
-    let default = duet(&["compile", "examples/demos/pan_cover.csv"]);
+    let default = duet(&["compile", "examples/demos/pan_cover.csv", "--emit", "scene"]);
     assert!(
         default.stdout.contains("\"relation\": \"moves\""),
         "with the defaults there are grasps"

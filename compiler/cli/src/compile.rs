@@ -69,16 +69,27 @@ pub fn run(
             ) {
                 eprintln!("warning: {}", warning.message);
             }
-            let modes: Vec<&str> = coordination
-                .units
-                .iter()
-                .filter(|unit| unit.mode != duet_ir::Mode::Idle)
-                .map(|unit| unit.mode.as_str())
-                .collect();
+            // Units per mode, in the order of the modes' table.
+            let counts: Vec<String> = [
+                duet_ir::Mode::OneArm,
+                duet_ir::Mode::Uncoordinated,
+                duet_ir::Mode::Synchronous,
+                duet_ir::Mode::Sequential,
+            ]
+            .into_iter()
+            .filter_map(|mode| {
+                let count = coordination
+                    .units
+                    .iter()
+                    .filter(|unit| unit.mode == mode)
+                    .count();
+                (count > 0).then(|| format!("{count} {}", mode.as_str()))
+            })
+            .collect();
             summary = format!(
                 "{} units ({}), {} primitives",
                 coordination.units.len(),
-                modes.join(", "),
+                counts.join(", "),
                 coordination.primitives.len()
             );
             if emit == Emit::Bt && coordination.primitives.is_empty() {

@@ -32,13 +32,13 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Compile a recording: to its scene-graph timeline (`--emit scene`) or its Interaction
-    /// Units (`--emit timeline`).
+    /// Compile a recording to a BehaviorTree.CPP v4 plan (`--emit bt`, the default), its
+    /// Interaction Units and primitives (`--emit timeline`) or its scene graphs (`--emit scene`).
     Compile {
         #[command(flatten)]
         recording: RecordingArgs,
         /// What to write.
-        #[arg(long, value_enum, default_value = "scene")]
+        #[arg(long, value_enum, default_value = "bt")]
         emit: compile::Emit,
         /// Write here instead of standard output.
         #[arg(short = 'o', long = "output", value_name = "FILE")]
