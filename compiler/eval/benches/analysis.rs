@@ -1,6 +1,7 @@
 //! Speed of interaction detection on the benchmark recording (10 min at 120 Hz, 2 hands + 20
 //! objects, 1.58 M poses), and its independence of the window length (target: ≤ 2 s on one
-//! core); and of the coordination, primitive and arm passes after it (target: ≤ 10 % of that).
+//! core); of the coordination, primitive and arm passes after it (target: ≤ 10 % of that); and
+//! of lowering, validating and printing the behaviour tree (target: ≤ 5 % of the compile).
 //!
 //! `cargo bench -p duet-eval --bench analysis`
 
@@ -52,6 +53,18 @@ fn analysis(c: &mut Criterion) {
             })
         },
     );
+    // Lowering the units to a plan, checking it against the catalog and printing the XML:
+    // target ≤ 5 % of the whole compile.
+    let mut coordination = infer_coordination(&sampled, &scene, &CoordinationParams::default());
+    coordination.primitives = extract_primitives(&coordination, &scene, &sampled);
+    let _ = allocate_arms(&mut coordination.primitives, &robots, &scene, &sampled);
+    group.bench_function("lower_validate_emit_bt_10min_120hz_22_entities", |b| {
+        b.iter(|| {
+            let plan = duet_passes::lower_plan(black_box(&coordination), &scene, &sampled);
+            let plan = duet_backends::validate(plan).expect("the benchmark's plan is valid");
+            duet_backends::btcpp::emit(&plan)
+        })
+    });
     group.finish();
 }
 
