@@ -232,18 +232,8 @@ fn node_name(node: Node, scene: &SceneGraphs, sampled: &SampledRecording) -> Str
             || side.as_str().to_owned(),
             |id| sampled.entities[id.index()].name.clone(),
         ),
-        Node::Object(id) => sampled.entities[id.index()].name.clone(),
-        Node::Unity(unity) => unity_name(&scene.unities[unity.0 as usize].members, sampled),
+        Node::Object(_) | Node::Unity(_) => duet_passes::plan::node_name(node, scene, sampled),
     }
-}
-
-fn unity_name(members: &[duet_ir::EntityId], sampled: &SampledRecording) -> String {
-    let mut names: Vec<&str> = members
-        .iter()
-        .map(|id| sampled.entities[id.index()].name.as_str())
-        .collect();
-    names.sort_unstable();
-    names.join("+")
 }
 
 fn graph_record(graph: &HandGraph, scene: &SceneGraphs, sampled: &SampledRecording) -> GraphRecord {
@@ -386,8 +376,13 @@ fn scene_json(source: &str, scene: &SceneGraphs, sampled: &SampledRecording) -> 
         unities: scene
             .unities
             .iter()
-            .map(|unity| UnityRecord {
-                name: unity_name(&unity.members, sampled),
+            .enumerate()
+            .map(|(index, unity)| UnityRecord {
+                name: duet_passes::plan::node_name(
+                    Node::Unity(duet_ir::UnityId(index as u32)),
+                    scene,
+                    sampled,
+                ),
                 members: unity
                     .members
                     .iter()

@@ -103,6 +103,7 @@ DEFAULTS = dict(
     hand_object_distance_m=0.45,
     hold_tolerance_m=0.02,
     max_occlusion_s=0.5,
+    leave_s=0.15,
     rest_speed_m_per_s=0.05,
     dwell_s=0.5,
     contact_distance_m=0.15,
@@ -142,6 +143,7 @@ class Timing:
         self.median = frames_of(p["median_s"], rate)
         self.confirm = frames_of(p["confirm_s"], rate)
         self.max_occlusion = frames_of(p["max_occlusion_s"], rate)
+        self.leave = max(2, frames_of(p["leave_s"], rate))
         self.dwell = frames_of(p["dwell_s"], rate)
         self.reach = frames_of(1.0, rate)
         self.rest_window = frames_of(p["rest_window_s"], rate)
@@ -444,8 +446,10 @@ def runs_bridging(frames, test, min_len, max_gap):
     return runs
 
 
-def grow(relative, reference, start, end, tolerance, max_gap):
-    """Grow start..end while the relative position stays within tolerance of reference."""
+def grow(relative, reference, start, end, tolerance, max_gap, patience):
+    """Grow start..end while the relative position stays within tolerance of reference; stop
+    after `patience` inconsistent frames in a row (or a gap longer than max_gap), ending at the
+    last consistent frame."""
     ok = present(relative)
 
     def consistent(k):
@@ -453,33 +457,28 @@ def grow(relative, reference, start, end, tolerance, max_gap):
             return None
         return float(np.linalg.norm(relative[k] - reference)) <= tolerance
 
-    lo, gap, k = start, 0, start
-    while k > 0:
-        k -= 1
-        c = consistent(k)
-        if c is True:
-            lo, gap = k, 0
-        elif c is False:
-            break
-        else:
-            gap += 1
-            if gap > max_gap:
-                break
-    hi, gap = end, 0
-    for k in range(end, len(relative)):
-        c = consistent(k)
-        if c is True:
-            hi, gap = k + 1, 0
-        elif c is False:
-            break
-        else:
-            gap += 1
-            if gap > max_gap:
-                break
-    return lo, hi
+    def walk(frames, boundary):
+        gap = misses = 0
+        for k in frames:
+            c = consistent(k)
+            if c is True:
+                boundary, gap, misses = k, 0, 0
+            elif c is False:
+                misses += 1
+                if misses >= patience:
+                    break
+            else:
+                gap += 1
+                if gap > max_gap:
+                    break
+        return boundary
+
+    lo = walk(range(start - 1, -1, -1), start)
+    last = walk(range(end, len(relative)), max(end - 1, 0))
+    return lo, max(last + 1, end)
 
 
-def extents(seeds, relative, tolerance, max_gap):
+def extents(seeds, relative, tolerance, max_gap, patience):
     """Seeds grown into intervals from their most typical frame, overlapping ones merged."""
     intervals = []
     for start, end in seeds:
@@ -491,7 +490,7 @@ def extents(seeds, relative, tolerance, max_gap):
         ks = [k for k in range(start, end) if not np.isnan(relative[k, 0])]
         deviations = [float(np.linalg.norm(relative[k] - reference)) for k in ks]
         core = ks[int(np.argmin(deviations))]  # first minimum, like min_by
-        lo, hi = grow(relative, reference, core, core + 1, tolerance, max_gap)
+        lo, hi = grow(relative, reference, core, core + 1, tolerance, max_gap, patience)
         if intervals and lo <= intervals[-1][1]:
             intervals[-1] = (intervals[-1][0], max(intervals[-1][1], hi))
         else:
@@ -539,7 +538,7 @@ def analyse_pair(hand, obj, p, timing, rate):
                        timing.confirm)
     seeds += dwell_seeds(hand, obj, distance, p, timing, rate)
     seeds.sort()
-    intervals = extents(seeds, relative, tolerance, timing.max_occlusion)
+    intervals = extents(seeds, relative, tolerance, timing.max_occlusion, timing.leave)
     return mi, intervals
 
 
@@ -614,7 +613,7 @@ def attached(first, second, a, b, relevant, p, timing):
             continue
         ks = [k for k in range(start, end) if off_ok[k]]
         core = ks[int(np.argmin([float(np.linalg.norm(offset[k] - reference)) for k in ks]))]
-        lo, hi = grow(offset, reference, core, core + 1, tolerance, timing.max_occlusion)
+        lo, hi = grow(offset, reference, core, core + 1, tolerance, timing.max_occlusion, timing.leave)
         peak = max(0.0, float(mi[lo:hi].max())) if hi > lo else 0.0
         if out and lo <= out[-1]["end"]:
             out[-1]["end"] = max(out[-1]["end"], hi)

@@ -160,17 +160,8 @@ pub fn run_case(case: &Case, params: &AnalysisParams) -> Result<Analysed, String
 /// by `+` in alphabetical order.
 pub fn node_name(node: Node, graphs: &SceneGraphs, sampled: &SampledRecording) -> String {
     match node {
-        Node::Object(id) => sampled.entities[id.index()].name.clone(),
-        Node::Unity(unity) => {
-            let mut names: Vec<&str> = graphs.unities[unity.0 as usize]
-                .members
-                .iter()
-                .map(|id| sampled.entities[id.index()].name.as_str())
-                .collect();
-            names.sort_unstable();
-            names.join("+")
-        }
         Node::Hand(side) => side.as_str().to_owned(),
+        Node::Object(_) | Node::Unity(_) => duet_passes::plan::node_name(node, graphs, sampled),
     }
 }
 

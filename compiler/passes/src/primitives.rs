@@ -342,7 +342,7 @@ pub fn allocate_arms(
                 warnings.push(Warning::new(format!(
                     "{} of {} by the {} hand at t = {:.2} s is {:.3} m from {}'s base, beyond its reach of {} m, and the other arm cannot take it over",
                     p.action.as_str(),
-                    node_label(p.object, scene, sampled),
+                    crate::plan::node_name(p.object, scene, sampled),
                     side.as_str(),
                     p.frame as f64 / sampled.clock.rate_hz,
                     distance,
@@ -354,20 +354,6 @@ pub fn allocate_arms(
         busy.push((arm, from, to));
     }
     warnings
-}
-
-fn node_label(node: Node, scene: &SceneGraphs, sampled: &SampledRecording) -> String {
-    let mut names: Vec<&str> = members(node, scene)
-        .iter()
-        .map(|id| {
-            sampled
-                .entities
-                .get(id.index())
-                .map_or("(unknown entity)", |entity| entity.name.as_str())
-        })
-        .collect();
-    names.sort_unstable();
-    names.join("+")
 }
 
 #[cfg(test)]
