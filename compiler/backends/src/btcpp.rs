@@ -68,12 +68,21 @@ fn node<W: io::Write>(writer: &mut Writer<W>, plan_node: &PlanNode) -> io::Resul
                 .with_attribute(("failure_count", "1"))
                 .write_inner_content(|writer| children(writer, list))?;
         }
-        PlanNode::RetryUntilSuccess(child) => {
+        PlanNode::Retry { attempts, child } => {
+            let attempts = attempts.map_or_else(|| "-1".to_owned(), |n| n.to_string());
             writer
                 .create_element("RetryUntilSuccessful")
-                .with_attribute(("num_attempts", "-1"))
+                .with_attribute(("num_attempts", attempts.as_str()))
                 .write_inner_content(|writer| node(writer, child))?;
         }
+        PlanNode::Timeout { msec, child } => {
+            writer
+                .create_element("Timeout")
+                .with_attribute(("msec", msec.to_string().as_str()))
+                .write_inner_content(|writer| node(writer, child))?;
+        }
+        // `validate` refuses unexpanded calls, so a valid plan has none.
+        PlanNode::Call { .. } => {}
         PlanNode::SubTree(id) => {
             writer
                 .create_element("SubTree")

@@ -44,6 +44,9 @@ pub fn validate(plan: Plan) -> Result<ValidPlan, PlanError> {
         let Some(node) = catalog::node(id) else {
             return Err(bad(format!("'{id}' is not a node of the catalog")));
         };
+        if name.is_empty() {
+            return Err(bad(format!("the {id} has no name")));
+        }
         if names.contains(&name.as_str()) {
             return Err(bad("the name is used twice".into()));
         }
@@ -132,7 +135,20 @@ fn check_subtrees_and_keys(plan: &Plan) -> Result<(), PlanError> {
                     .iter()
                     .try_for_each(|child| walk(child, plan, written, depth))
             }
-            PlanNode::RetryUntilSuccess(child) => walk(child, plan, written, depth),
+            PlanNode::Retry { attempts, child } => {
+                if *attempts == Some(0) {
+                    return Err(PlanError {
+                        node: "RetryUntilSuccessful".into(),
+                        problem: "it needs at least one attempt".into(),
+                    });
+                }
+                walk(child, plan, written, depth)
+            }
+            PlanNode::Timeout { child, .. } => walk(child, plan, written, depth),
+            PlanNode::Call { tree, .. } => Err(PlanError {
+                node: tree.clone(),
+                problem: "the call of a standard subtree was not expanded".into(),
+            }),
             PlanNode::SubTree(id) => {
                 let Some(tree) = plan.trees.iter().find(|tree| tree.id == *id) else {
                     return Err(PlanError {

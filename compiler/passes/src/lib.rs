@@ -11,6 +11,7 @@ pub mod primitives;
 
 pub use condition::{ConditioningParams, condition};
 pub use coordination::{CoordinationParams, infer_coordination};
+pub use duet_ir::pose_text;
 pub use interactions::{AnalysisParams, detect_interactions};
-pub use plan::{lower_plan, pose_text};
+pub use plan::lower_plan;
 pub use primitives::{PANDA_REACH_M, allocate_arms, default_robots, extract_primitives};

@@ -15,7 +15,7 @@
 
 use duet_ir::{
     Action, Arm, Coordination, Mode, Node, Plan, PlanNode, PlanTree, PortValue, Pose, Primitive,
-    SampledRecording, SceneGraphs, Side,
+    SampledRecording, SceneGraphs, Side, pose_text,
 };
 
 use crate::coordination::members;
@@ -34,18 +34,6 @@ pub fn node_name(node: Node, scene: &SceneGraphs, sampled: &SampledRecording) ->
         .collect();
     names.sort_unstable();
     names.join("+")
-}
-
-/// A pose as the catalog's text form, `x;y;z;qx;qy;qz;qw`, rounded to a micrometre.
-pub fn pose_text(pose: &Pose) -> String {
-    let t = pose.translation.vector;
-    let q = pose.rotation.quaternion().coords;
-    let fixed = |v: f64| {
-        let rounded = (v * 1e6).round() / 1e6;
-        let rounded = if rounded == 0.0 { 0.0 } else { rounded };
-        format!("{rounded}")
-    };
-    [t.x, t.y, t.z, q.x, q.y, q.z, q.w].map(fixed).join(";")
 }
 
 struct Lowering<'a> {
@@ -294,9 +282,10 @@ impl Lowering<'_> {
                         ("relative", PortValue::Literal(pose_text(&relative))),
                     ],
                 );
-                reference_nodes.push(PlanNode::RetryUntilSuccess(Box::new(PlanNode::Sequence(
-                    vec![keep, there],
-                ))));
+                reference_nodes.push(PlanNode::Retry {
+                    attempts: None,
+                    child: Box::new(PlanNode::Sequence(vec![keep, there])),
+                });
                 parallel(vec![
                     PlanNode::Sequence(dominant_nodes),
                     PlanNode::Sequence(reference_nodes),
