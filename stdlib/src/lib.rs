@@ -5,3 +5,4 @@
 //! against will live here too.
 
 pub mod catalog;
+pub mod runtime;

@@ -1,0 +1,976 @@
+//! The [`Runtime`]: the world model of two arms, their grippers, the objects and the grasps,
+//! and one method per catalog node, which plans, checks and (unless this is a dry run) executes
+//! it.
+//!
+//! Every node method takes the node's name in the plan first and returns
+//! `Result<Status, SafetyStop>`: `Ok(Failure)` is the behaviour tree's failure (not there, not
+//! holding, out of the grasp radius) and the tree decides what follows; `Err` is a safety stop,
+//! after which both arms are stopped and every later call returns [`Reason::AfterStop`].
+//!
+//! Poses: node methods take [`Pose`] values. A plan's ports hold either pose text or a
+//! blackboard key `{key}`; [`Runtime::resolve_pose`] turns either into a pose, and
+//! `DetectObject` writes the object's pose into the runtime's [`Blackboard`] under its key.
+//! [`Runtime::run_leaf`] does all of it for a plan interpreter: it takes a leaf's catalog ID,
+//! name and port texts, fills in the catalog's defaults and calls the node method.
+//!
+//! Semantics of the simulated world:
+//! - a grasped object follows the TCP with the offset it had when it was grasped (frozen
+//!   then); an object held by both arms moves only by a coordinated trajectory;
+//! - a released object stays exactly where it is (nothing settles or falls: the simulator has
+//!   no physics, and a plan that lets an object go in mid-air is not detected);
+//! - `MotionPattern` is logged and does nothing physical: learned motions are not replayed;
+//! - `KeepGrasp` succeeds at once while the arm holds the object and takes no time.
+
+use std::collections::BTreeMap;
+
+use nalgebra::Vector3;
+
+use super::backend::{ArmBackend, BackendError, SimArm};
+use super::panda::{self, Joints};
+use super::pose::{Pose, parse_pose, position_error, rotation_error};
+use super::safety::{Reason, SafetyStop, closest_approach};
+use super::trajectory::{self, CarryArm, JointMotion, Peak, Planned, Quantity};
+use super::world::{Config, LogEntry, Object, Outcome, Robots, Summary};
+use super::{Arm, Status};
+use crate::catalog;
+
+/// Poses by blackboard key (the names plans write in `{braces}`), in key order.
+pub type Blackboard = BTreeMap<String, Pose>;
+
+/// An arm's grasp.
+#[derive(Debug, Clone, PartialEq)]
+struct Held {
+    object: String,
+    /// The object's pose in the TCP's frame, frozen at the grasp.
+    offset: Pose,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+struct ArmState {
+    q: Joints,
+    width_m: f64,
+    held: Option<Held>,
+    clock_s: f64,
+}
+
+/// What a node body returns: its status and a note for the log.
+type Body = Result<(Status, String), SafetyStop>;
+
+/// The runtime of one plan execution.
+pub struct Runtime {
+    config: Config,
+    robots: Robots,
+    backends: [Box<dyn ArmBackend>; 2],
+    arms: [ArmState; 2],
+    objects: BTreeMap<String, Object>,
+    blackboard: Blackboard,
+    log: Vec<LogEntry>,
+    stop: Option<SafetyStop>,
+    closest_m: Option<f64>,
+}
+
+impl Runtime {
+    /// A runtime over two simulated arms standing at `robots.start`.
+    pub fn simulated(robots: Robots, config: Config) -> Runtime {
+        let open = config.limits.gripper_width;
+        let arm = |index: usize| ArmState {
+            q: robots.start[index],
+            width_m: open,
+            held: None,
+            clock_s: 0.0,
+        };
+        Runtime {
+            backends: [
+                Box::new(SimArm::new(robots.start[0], open)),
+                Box::new(SimArm::new(robots.start[1], open)),
+            ],
+            arms: [arm(0), arm(1)],
+            config,
+            robots,
+            objects: BTreeMap::new(),
+            blackboard: Blackboard::new(),
+            log: Vec::new(),
+            stop: None,
+            closest_m: None,
+        }
+    }
+
+    /// A runtime over `backends` (`arm_x`'s first), starting from the configurations they
+    /// report; `robots.start` is not used. Fails when an arm cannot be read or stands outside
+    /// its joint limits.
+    pub fn new(
+        robots: Robots,
+        config: Config,
+        mut backends: [Box<dyn ArmBackend>; 2],
+    ) -> Result<Runtime, SafetyStop> {
+        let mut start = robots.start;
+        for arm in Arm::BOTH {
+            let stop = |reason| SafetyStop {
+                node: "(start)".into(),
+                arm: Some(arm),
+                reason,
+            };
+            let q = backends[arm.index()]
+                .joints()
+                .map_err(|error| stop(Reason::Backend(error.0)))?;
+            if let Some(j) = (0..7)
+                .find(|&j| !(q[j] >= config.limits.q_min[j] && q[j] <= config.limits.q_max[j]))
+            {
+                return Err(stop(Reason::Limit(Peak {
+                    quantity: Quantity::JointPosition(j),
+                    value: q[j],
+                    limit: if q[j] < config.limits.q_min[j] {
+                        config.limits.q_min[j]
+                    } else {
+                        config.limits.q_max[j]
+                    },
+                    at_s: 0.0,
+                })));
+            }
+            start[arm.index()] = q;
+        }
+        let mut runtime = Runtime::simulated(
+            Robots {
+                bases: robots.bases,
+                start,
+            },
+            config,
+        );
+        runtime.backends = backends;
+        Ok(runtime)
+    }
+
+    /// Adds (or replaces) an object of the scene.
+    pub fn add_object(&mut self, name: impl Into<String>, object: Object) {
+        self.objects.insert(name.into(), object);
+    }
+
+    /// The parameters.
+    pub fn config(&self) -> &Config {
+        &self.config
+    }
+
+    /// Where the robots stand.
+    pub fn robots(&self) -> &Robots {
+        &self.robots
+    }
+
+    /// An object's current pose.
+    pub fn object_pose(&self, name: &str) -> Option<Pose> {
+        self.objects.get(name).map(|object| object.pose)
+    }
+
+    /// The objects of the scene, by name.
+    pub fn objects(&self) -> &BTreeMap<String, Object> {
+        &self.objects
+    }
+
+    /// An arm's joint angles (as planned; after execution, as commanded).
+    pub fn joints(&self, arm: Arm) -> Joints {
+        self.arms[arm.index()].q
+    }
+
+    /// An arm's TCP pose (world frame).
+    pub fn tcp_pose(&self, arm: Arm) -> Pose {
+        self.robots.bases[arm.index()] * panda::tcp(&self.arms[arm.index()].q)
+    }
+
+    /// An arm's gripper pose in the plan's convention: TCP × `tcp_in_hand`⁻¹.
+    pub fn gripper_pose(&self, arm: Arm) -> Pose {
+        self.tcp_pose(arm) * self.config.tcp_in_hand.inverse()
+    }
+
+    /// The object an arm holds.
+    pub fn holding(&self, arm: Arm) -> Option<&str> {
+        self.arms[arm.index()]
+            .held
+            .as_ref()
+            .map(|held| held.object.as_str())
+    }
+
+    /// An arm's gripper opening (m).
+    pub fn gripper_width(&self, arm: Arm) -> f64 {
+        self.arms[arm.index()].width_m
+    }
+
+    /// The robot time: the later arm's clock (s).
+    pub fn time_s(&self) -> f64 {
+        self.arms[0].clock_s.max(self.arms[1].clock_s)
+    }
+
+    /// An arm's clock (s).
+    pub fn arm_time_s(&self, arm: Arm) -> f64 {
+        self.arms[arm.index()].clock_s
+    }
+
+    /// Brings both arms' clocks to the later one: the end of a parallel node.
+    pub fn sync(&mut self) {
+        let now = self.time_s();
+        for arm in &mut self.arms {
+            arm.clock_s = now;
+        }
+    }
+
+    /// The safety stop, if the runtime stopped.
+    pub fn stopped(&self) -> Option<&SafetyStop> {
+        self.stop.as_ref()
+    }
+
+    /// The blackboard of poses.
+    pub fn blackboard(&self) -> &Blackboard {
+        &self.blackboard
+    }
+
+    /// The blackboard, to seed or change.
+    pub fn blackboard_mut(&mut self) -> &mut Blackboard {
+        &mut self.blackboard
+    }
+
+    /// The log so far.
+    pub fn log(&self) -> &[LogEntry] {
+        &self.log
+    }
+
+    /// What the run left: final object poses, clocks, the log, the stop.
+    pub fn summary(&self) -> Summary {
+        Summary {
+            objects: self
+                .objects
+                .iter()
+                .map(|(name, object)| (name.clone(), object.pose))
+                .collect(),
+            arm_time_s: [self.arms[0].clock_s, self.arms[1].clock_s],
+            robot_time_s: self.time_s(),
+            closest_arms_m: self.closest_m,
+            log: self.log.clone(),
+            stop: self.stop.clone(),
+        }
+    }
+
+    /// A pose port's value: `{key}` from the blackboard, or pose text.
+    pub fn resolve_pose(&self, node: &str, port: &str, text: &str) -> Result<Pose, SafetyStop> {
+        let bad = |why: String| SafetyStop {
+            node: node.to_owned(),
+            arm: None,
+            reason: Reason::BadPort {
+                port: port.to_owned(),
+                why,
+            },
+        };
+        let trimmed = text.trim();
+        if let Some(key) = trimmed
+            .strip_prefix('{')
+            .and_then(|rest| rest.strip_suffix('}'))
+        {
+            return self.blackboard.get(key).copied().ok_or_else(|| {
+                bad(format!(
+                    "blackboard key '{}' was never written",
+                    key.escape_debug()
+                ))
+            });
+        }
+        parse_pose(trimmed).map_err(|error| bad(error.to_string()))
+    }
+
+    // ----- the nodes -----
+
+    /// `DetectObject`: writes the object's current pose to the blackboard under `key`;
+    /// fails for an object the scene does not have.
+    pub fn detect_object(
+        &mut self,
+        node: &str,
+        object: &str,
+        key: &str,
+    ) -> Result<Status, SafetyStop> {
+        self.run(node, "DetectObject", &[], |runtime| {
+            let Some(found) = runtime.objects.get(object) else {
+                return Ok((
+                    Status::Failure,
+                    format!("no object '{}'", object.escape_debug()),
+                ));
+            };
+            runtime.blackboard.insert(key.to_owned(), found.pose);
+            Ok((
+                Status::Success,
+                format!("{} → {{{}}}", object.escape_debug(), key.escape_debug()),
+            ))
+        })
+    }
+
+    /// `AtPose`: succeeds when the arm's gripper is at `target × offset` within `tolerance_m`
+    /// and the rotation tolerance.
+    pub fn at_pose(
+        &mut self,
+        node: &str,
+        arm: Arm,
+        target: &Pose,
+        offset: &Pose,
+        tolerance_m: f64,
+    ) -> Result<Status, SafetyStop> {
+        self.run(node, "AtPose", &[arm], |runtime| {
+            runtime.check_tolerance(node, tolerance_m)?;
+            let goal = target * offset;
+            let here = runtime.gripper_pose(arm);
+            let (distance, angle) = (position_error(&here, &goal), rotation_error(&here, &goal));
+            let there = distance <= tolerance_m && angle <= runtime.config.rotation_tolerance_rad;
+            Ok((
+                if there {
+                    Status::Success
+                } else {
+                    Status::Failure
+                },
+                format!("{distance:.4} m, {angle:.4} rad away"),
+            ))
+        })
+    }
+
+    /// `ExecuteTrajectory`: moves the arm's gripper to `target × offset`; a held object
+    /// follows with its grasp offset.
+    pub fn execute_trajectory(
+        &mut self,
+        node: &str,
+        arm: Arm,
+        target: &Pose,
+        offset: &Pose,
+    ) -> Result<Status, SafetyStop> {
+        let goal = target * offset;
+        self.run(node, "ExecuteTrajectory", &[arm], |runtime| {
+            runtime.move_arm(node, arm, &goal)
+        })
+    }
+
+    /// `ExecCoordinatedTrajectory`: moves `object`, held by both arms, to `target × relative`
+    /// along one path with one timing law, each arm keeping its grasp offset. Fails unless both
+    /// arms hold the object.
+    pub fn exec_coordinated_trajectory(
+        &mut self,
+        node: &str,
+        arm_a: Arm,
+        arm_b: Arm,
+        object: &str,
+        target: &Pose,
+        relative: &Pose,
+    ) -> Result<Status, SafetyStop> {
+        let goal = target * relative;
+        self.run(
+            node,
+            "ExecCoordinatedTrajectory",
+            &[arm_a, arm_b],
+            |runtime| runtime.carry(node, arm_a, arm_b, object, &goal),
+        )
+    }
+
+    /// `Grasp`: closes the gripper on the object with `force_n`. Fails when the arm holds
+    /// another object or its TCP is beyond the grasp radius of the object's origin; a force or
+    /// an object width outside the gripper's range is a safety stop.
+    pub fn grasp(
+        &mut self,
+        node: &str,
+        arm: Arm,
+        object: &str,
+        force_n: f64,
+    ) -> Result<Status, SafetyStop> {
+        self.run(node, "Grasp", &[arm], |runtime| {
+            let limits = runtime.config.limits;
+            let stop = |reason| SafetyStop {
+                node: node.to_owned(),
+                arm: Some(arm),
+                reason,
+            };
+            if !(force_n > 0.0 && force_n <= limits.gripper_force) {
+                return Err(stop(Reason::GripperForce {
+                    force_n,
+                    maximum_n: limits.gripper_force,
+                }));
+            }
+            let Some(found) = runtime.objects.get(object).copied() else {
+                return Ok((
+                    Status::Failure,
+                    format!("no object '{}'", object.escape_debug()),
+                ));
+            };
+            let state = &runtime.arms[arm.index()];
+            if let Some(held) = &state.held {
+                return Ok(if held.object == object {
+                    (Status::Success, "already holding it".into())
+                } else {
+                    (
+                        Status::Failure,
+                        format!("holds '{}'", held.object.escape_debug()),
+                    )
+                });
+            }
+            if !(found.width_m >= 0.0 && found.width_m <= limits.gripper_width) {
+                return Err(stop(Reason::GripperWidth {
+                    width_m: found.width_m,
+                    maximum_m: limits.gripper_width,
+                }));
+            }
+            let tcp = runtime.tcp_pose(arm);
+            let distance = position_error(&tcp, &found.pose);
+            if distance > runtime.config.grasp_radius_m {
+                return Ok((
+                    Status::Failure,
+                    format!(
+                        "TCP {distance:.3} m from the object's origin (grasp radius {:.3} m)",
+                        runtime.config.grasp_radius_m
+                    ),
+                ));
+            }
+            let speed = runtime.config.gripper_speed_mps;
+            if !runtime.config.dry_run {
+                let grasped = runtime.backends[arm.index()]
+                    .grasp(found.width_m, speed, force_n)
+                    .map_err(|error| stop(Reason::Backend(error.0)))?;
+                if !grasped {
+                    return Ok((Status::Failure, "the gripper closed on nothing".into()));
+                }
+            }
+            let state = &mut runtime.arms[arm.index()];
+            state.clock_s += gripper_time(state.width_m, found.width_m, speed);
+            state.width_m = found.width_m;
+            state.held = Some(Held {
+                object: object.to_owned(),
+                offset: tcp.inverse() * found.pose,
+            });
+            Ok((Status::Success, format!("{force_n} N, offset frozen")))
+        })
+    }
+
+    /// `Release`: opens the gripper fully; the object stays where it is. Fails unless the arm
+    /// holds that object.
+    pub fn release(&mut self, node: &str, arm: Arm, object: &str) -> Result<Status, SafetyStop> {
+        self.run(node, "Release", &[arm], |runtime| {
+            if runtime.holding(arm) != Some(object) {
+                return Ok((
+                    Status::Failure,
+                    format!("does not hold '{}'", object.escape_debug()),
+                ));
+            }
+            let open = runtime.config.limits.gripper_width;
+            let speed = runtime.config.gripper_speed_mps;
+            if !runtime.config.dry_run {
+                runtime.backends[arm.index()]
+                    .open(open, speed)
+                    .map_err(|error| SafetyStop {
+                        node: node.to_owned(),
+                        arm: Some(arm),
+                        reason: Reason::Backend(error.0),
+                    })?;
+            }
+            let state = &mut runtime.arms[arm.index()];
+            state.clock_s += gripper_time(state.width_m, open, speed);
+            state.width_m = open;
+            state.held = None;
+            Ok((Status::Success, "opened".into()))
+        })
+    }
+
+    /// `KeepGrasp`: succeeds at once while the arm holds the object.
+    pub fn keep_grasp(&mut self, node: &str, arm: Arm, object: &str) -> Result<Status, SafetyStop> {
+        self.run(node, "KeepGrasp", &[arm], |runtime| {
+            Ok(if runtime.holding(arm) == Some(object) {
+                (Status::Success, "holding".into())
+            } else {
+                (
+                    Status::Failure,
+                    format!("does not hold '{}'", object.escape_debug()),
+                )
+            })
+        })
+    }
+
+    /// `ObjectAt`: succeeds when `object` is at `reference × relative` within `tolerance_m`
+    /// and, where both orientations are known, the rotation tolerance.
+    pub fn object_at(
+        &mut self,
+        node: &str,
+        object: &str,
+        reference: &str,
+        relative: &Pose,
+        tolerance_m: f64,
+    ) -> Result<Status, SafetyStop> {
+        self.run(node, "ObjectAt", &[], |runtime| {
+            runtime.check_tolerance(node, tolerance_m)?;
+            let (Some(moved), Some(base)) =
+                (runtime.objects.get(object), runtime.objects.get(reference))
+            else {
+                return Ok((Status::Failure, "unknown object".into()));
+            };
+            let expected = base.pose * relative;
+            let distance = position_error(&moved.pose, &expected);
+            let angle = if moved.orientation_known && base.orientation_known {
+                rotation_error(&moved.pose, &expected)
+            } else {
+                0.0
+            };
+            let there = distance <= tolerance_m && angle <= runtime.config.rotation_tolerance_rad;
+            Ok((
+                if there {
+                    Status::Success
+                } else {
+                    Status::Failure
+                },
+                format!("{distance:.4} m, {angle:.4} rad away"),
+            ))
+        })
+    }
+
+    /// `MotionPattern`: a slot for a learned motion; recorded in the log, nothing moves.
+    pub fn motion_pattern(
+        &mut self,
+        node: &str,
+        arm: Arm,
+        object: &str,
+        pattern: &str,
+        reference: &str,
+    ) -> Result<Status, SafetyStop> {
+        self.run(node, "MotionPattern", &[arm], |_| {
+            Ok((
+                Status::Success,
+                format!(
+                    "'{}' of '{}' on '{}' recorded, not replayed",
+                    pattern.escape_debug(),
+                    object.escape_debug(),
+                    reference.escape_debug()
+                ),
+            ))
+        })
+    }
+
+    /// Runs one leaf of a plan by catalog ID, with its port values as the plan writes them
+    /// (pose text or `{key}`, numbers as text); missing ports take the catalog's defaults.
+    pub fn run_leaf(
+        &mut self,
+        id: &str,
+        name: &str,
+        ports: &BTreeMap<String, String>,
+    ) -> Result<Status, SafetyStop> {
+        let bad = |port: &str, why: String| SafetyStop {
+            node: name.to_owned(),
+            arm: None,
+            reason: Reason::BadPort {
+                port: port.to_owned(),
+                why,
+            },
+        };
+        if let Some(stop) = &self.stop {
+            return Err(self.after_stop(name, stop));
+        }
+        let Some(entry) = catalog::node(id) else {
+            return Err(bad(
+                "ID",
+                format!("'{}' is not a catalog node", id.escape_debug()),
+            ));
+        };
+        if let Some(unknown) = ports
+            .keys()
+            .find(|key| !entry.ports.iter().any(|port| port.name == key.as_str()))
+        {
+            return Err(bad(unknown, format!("not a port of {id}")));
+        }
+        let text = |port: &str| -> Result<String, SafetyStop> {
+            ports
+                .get(port)
+                .cloned()
+                .or_else(|| {
+                    entry
+                        .ports
+                        .iter()
+                        .find(|p| p.name == port)
+                        .and_then(|p| p.default)
+                        .map(str::to_owned)
+                })
+                .ok_or_else(|| bad(port, "missing".into()))
+        };
+        let arm = |port: &str| -> Result<Arm, SafetyStop> {
+            let value = text(port)?;
+            Arm::parse(value.trim()).ok_or_else(|| {
+                bad(
+                    port,
+                    format!("'{}' is not arm_x or arm_y", value.escape_debug()),
+                )
+            })
+        };
+        let number = |port: &str| -> Result<f64, SafetyStop> {
+            let value = text(port)?;
+            value
+                .trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| bad(port, format!("'{}' is not a number", value.escape_debug())))
+        };
+        let pose = |port: &str| -> Result<Pose, SafetyStop> {
+            self.resolve_pose(name, port, &text(port)?)
+        };
+        match id {
+            "DetectObject" => {
+                let output = text("pose")?;
+                let key = output
+                    .trim()
+                    .strip_prefix('{')
+                    .and_then(|rest| rest.strip_suffix('}'))
+                    .map(str::to_owned)
+                    .ok_or_else(|| {
+                        bad(
+                            "pose",
+                            "an output port must be a blackboard key {key}".into(),
+                        )
+                    })?;
+                let object = text("object")?;
+                self.detect_object(name, &object, &key)
+            }
+            "AtPose" => {
+                let (a, t, o, tol) = (
+                    arm("arm")?,
+                    pose("target")?,
+                    pose("offset")?,
+                    number("tolerance_m")?,
+                );
+                self.at_pose(name, a, &t, &o, tol)
+            }
+            "ExecuteTrajectory" => {
+                let (a, t, o) = (arm("arm")?, pose("target")?, pose("offset")?);
+                self.execute_trajectory(name, a, &t, &o)
+            }
+            "ExecCoordinatedTrajectory" => {
+                let (a, b, object) = (arm("arm_a")?, arm("arm_b")?, text("object")?);
+                let (t, r) = (pose("target")?, pose("relative")?);
+                self.exec_coordinated_trajectory(name, a, b, &object, &t, &r)
+            }
+            "Grasp" => {
+                let (a, object, force) = (arm("arm")?, text("object")?, number("force_n")?);
+                self.grasp(name, a, &object, force)
+            }
+            "Release" => {
+                let (a, object) = (arm("arm")?, text("object")?);
+                self.release(name, a, &object)
+            }
+            "KeepGrasp" => {
+                let (a, object) = (arm("arm")?, text("object")?);
+                self.keep_grasp(name, a, &object)
+            }
+            "ObjectAt" => {
+                let (object, reference) = (text("object")?, text("reference")?);
+                let (r, tol) = (pose("relative")?, number("tolerance_m")?);
+                self.object_at(name, &object, &reference, &r, tol)
+            }
+            "MotionPattern" => {
+                let (a, object) = (arm("arm")?, text("object")?);
+                let (pattern, reference) = (text("pattern")?, text("reference")?);
+                self.motion_pattern(name, a, &object, &pattern, &reference)
+            }
+            other => Err(bad("ID", format!("{other} has no runtime implementation"))),
+        }
+    }
+
+    // ----- machinery -----
+
+    fn after_stop(&self, node: &str, stop: &SafetyStop) -> SafetyStop {
+        SafetyStop {
+            node: node.to_owned(),
+            arm: None,
+            reason: Reason::AfterStop {
+                node: stop.node.clone(),
+            },
+        }
+    }
+
+    /// Runs a node body: refuses after a stop, logs, and stops both arms on a safety stop.
+    fn run<F>(
+        &mut self,
+        node: &str,
+        id: &'static str,
+        arms: &[Arm],
+        body: F,
+    ) -> Result<Status, SafetyStop>
+    where
+        F: FnOnce(&mut Runtime) -> Body,
+    {
+        if let Some(stop) = &self.stop {
+            return Err(self.after_stop(node, stop));
+        }
+        let clock = |runtime: &Runtime| {
+            if arms.is_empty() {
+                runtime.time_s()
+            } else {
+                arms.iter()
+                    .map(|arm| runtime.arms[arm.index()].clock_s)
+                    .fold(0.0, f64::max)
+            }
+        };
+        let start_s = clock(self);
+        let result = body(self);
+        let end_s = clock(self);
+        let (outcome, note) = match &result {
+            Ok((status, note)) => (Outcome::Done(*status), note.clone()),
+            Err(stop) => (Outcome::Stopped, stop.reason.to_string()),
+        };
+        self.log.push(LogEntry {
+            node: node.to_owned(),
+            id,
+            arms: arms.to_vec(),
+            outcome,
+            start_s,
+            end_s,
+            note,
+        });
+        match result {
+            Ok((status, _)) => Ok(status),
+            Err(stop) => {
+                self.halt();
+                self.stop = Some(stop.clone());
+                Err(stop)
+            }
+        }
+    }
+
+    /// Stops both arms (a dry run commanded nothing, so there is nothing to stop).
+    fn halt(&mut self) {
+        if self.config.dry_run {
+            return;
+        }
+        for backend in &mut self.backends {
+            // A failing stop cannot be helped here: the stop is reported either way.
+            let _ = backend.stop();
+        }
+    }
+
+    fn check_tolerance(&self, node: &str, tolerance_m: f64) -> Result<(), SafetyStop> {
+        if tolerance_m.is_finite() && tolerance_m >= 0.0 {
+            return Ok(());
+        }
+        Err(SafetyStop {
+            node: node.to_owned(),
+            arm: None,
+            reason: Reason::BadPort {
+                port: "tolerance_m".into(),
+                why: format!("{tolerance_m} is not a length"),
+            },
+        })
+    }
+
+    /// The world skeletons of an arm's samples.
+    fn skeletons(&self, arm: Arm, planned: &Planned, index: usize) -> Vec<[Vector3<f64>; 8]> {
+        let base = self.robots.bases[arm.index()];
+        planned.chains[index]
+            .iter()
+            .map(|chain| {
+                chain
+                    .link_points()
+                    .map(|point| base.transform_point(&point.into()).coords)
+            })
+            .collect()
+    }
+
+    fn still_skeleton(&self, arm: Arm) -> Vec<[Vector3<f64>; 8]> {
+        let base = self.robots.bases[arm.index()];
+        let chain = panda::chain(&self.arms[arm.index()].q);
+        vec![
+            chain
+                .link_points()
+                .map(|point| base.transform_point(&point.into()).coords),
+        ]
+    }
+
+    /// Checks the arms' distance along a motion: `moving` lists the planned arms in the order
+    /// of `planned`'s motions; an arm not in it stands still.
+    fn check_distance(
+        &mut self,
+        node: &str,
+        moving: &[Arm],
+        planned: &Planned,
+    ) -> Result<(), SafetyStop> {
+        let of = |runtime: &Runtime, arm: Arm| match moving.iter().position(|&m| m == arm) {
+            Some(index) => runtime.skeletons(arm, planned, index),
+            None => runtime.still_skeleton(arm),
+        };
+        let x = of(self, Arm::X);
+        let y = of(self, Arm::Y);
+        let (distance, index) = closest_approach(&x, &y);
+        self.closest_m = Some(
+            self.closest_m
+                .map_or(distance, |closest| closest.min(distance)),
+        );
+        if distance < self.config.min_arm_distance_m {
+            let dt = planned.motions.first().map_or(0.0, |motion| motion.dt_s);
+            return Err(SafetyStop {
+                node: node.to_owned(),
+                arm: moving.first().copied(),
+                reason: Reason::ArmsTooClose {
+                    distance_m: distance,
+                    minimum_m: self.config.min_arm_distance_m,
+                    at_s: index as f64 * dt,
+                },
+            });
+        }
+        Ok(())
+    }
+
+    /// Moves the object an arm holds along with its TCP.
+    fn carry_along(&mut self, arm: Arm) {
+        let tcp = self.tcp_pose(arm);
+        if let Some(held) = &self.arms[arm.index()].held
+            && let Some(object) = self.objects.get_mut(&held.object)
+        {
+            object.pose = tcp * held.offset;
+        }
+    }
+
+    fn move_arm(&mut self, node: &str, arm: Arm, goal: &Pose) -> Body {
+        let stop = |reason| SafetyStop {
+            node: node.to_owned(),
+            arm: Some(arm),
+            reason,
+        };
+        let index = arm.index();
+        if let Some(held) = &self.arms[index].held
+            && self.holding(arm.other()) == Some(held.object.as_str())
+        {
+            return Err(stop(Reason::SharedGrasp {
+                object: held.object.clone(),
+            }));
+        }
+        let tcp_goal = goal * self.config.tcp_in_hand;
+        let target = self.robots.bases[index].inverse() * tcp_goal;
+        let from = self.arms[index].q;
+        let to = panda::solve(&target, &from, &self.config.limits, &self.config.ik).map_err(
+            |residual| {
+                stop(Reason::Unreachable {
+                    target: tcp_goal,
+                    residual,
+                })
+            },
+        )?;
+        let planned = trajectory::plan_joint(
+            &from,
+            &to,
+            &self.config.limits,
+            self.config.speed_scale,
+            self.config.sample_dt_s,
+        )
+        .map_err(|error| SafetyStop::from_plan(node, &[arm], error))?;
+        self.check_distance(node, &[arm], &planned)?;
+        let motion = &planned.motions[0];
+        if !self.config.dry_run {
+            self.backends[index]
+                .follow(motion)
+                .map_err(|error| stop(Reason::Backend(error.0)))?;
+        }
+        let duration = motion.duration_s();
+        let state = &mut self.arms[index];
+        state.q = motion.last();
+        state.clock_s += duration;
+        self.carry_along(arm);
+        Ok((
+            Status::Success,
+            format!("{duration:.3} s, slowed ×{:.2}", planned.slowdown),
+        ))
+    }
+
+    fn carry(&mut self, node: &str, arm_a: Arm, arm_b: Arm, object: &str, goal: &Pose) -> Body {
+        if arm_a == arm_b {
+            return Err(SafetyStop {
+                node: node.to_owned(),
+                arm: Some(arm_b),
+                reason: Reason::BadPort {
+                    port: "arm_b".into(),
+                    why: "the same arm as arm_a".into(),
+                },
+            });
+        }
+        let Some(found) = self.objects.get(object).copied() else {
+            return Ok((
+                Status::Failure,
+                format!("no object '{}'", object.escape_debug()),
+            ));
+        };
+        let mut arms = [CarryArm {
+            base: Pose::identity(),
+            start: [0.0; 7],
+            offset: Pose::identity(),
+        }; 2];
+        for (slot, arm) in [arm_a, arm_b].into_iter().enumerate() {
+            let state = &self.arms[arm.index()];
+            let Some(held) = state.held.as_ref().filter(|held| held.object == object) else {
+                return Ok((
+                    Status::Failure,
+                    format!("{} does not hold '{}'", arm.as_str(), object.escape_debug()),
+                ));
+            };
+            arms[slot] = CarryArm {
+                base: self.robots.bases[arm.index()],
+                start: state.q,
+                offset: held.offset,
+            };
+        }
+        let planned = trajectory::plan_carry(
+            &found.pose,
+            goal,
+            &arms,
+            &self.config.limits,
+            &self.config.ik,
+            self.config.speed_scale,
+            self.config.sample_dt_s,
+        )
+        .map_err(|error| SafetyStop::from_plan(node, &[arm_a, arm_b], error))?;
+        self.check_distance(node, &[arm_a, arm_b], &planned)?;
+        if !self.config.dry_run {
+            let [x, y] = &mut self.backends;
+            let (motion_x, motion_y) = if arm_a == Arm::X {
+                (&planned.motions[0], &planned.motions[1])
+            } else {
+                (&planned.motions[1], &planned.motions[0])
+            };
+            let (result_x, result_y) = follow_both(x.as_mut(), y.as_mut(), motion_x, motion_y);
+            for (arm, result) in [(Arm::X, result_x), (Arm::Y, result_y)] {
+                result.map_err(|error| SafetyStop {
+                    node: node.to_owned(),
+                    arm: Some(arm),
+                    reason: Reason::Backend(error.0),
+                })?;
+            }
+        }
+        let start = self.arms[0].clock_s.max(self.arms[1].clock_s);
+        let duration = planned.motions[0].duration_s();
+        for (slot, arm) in [arm_a, arm_b].into_iter().enumerate() {
+            let state = &mut self.arms[arm.index()];
+            state.q = planned.motions[slot].last();
+            state.clock_s = start + duration;
+        }
+        // The object is where the first arm's grasp puts it (the second agrees within the
+        // inverse kinematics' tolerance).
+        self.carry_along(arm_a);
+        Ok((
+            Status::Success,
+            format!("{duration:.3} s, slowed ×{:.2}", planned.slowdown),
+        ))
+    }
+}
+
+/// Time to move the fingers from one opening to another (s).
+fn gripper_time(from_m: f64, to_m: f64, speed_mps: f64) -> f64 {
+    if speed_mps > 0.0 {
+        (from_m - to_m).abs() / speed_mps
+    } else {
+        0.0
+    }
+}
+
+/// Runs the two arms' motions at the same time, one control loop per arm on its own thread.
+fn follow_both(
+    x: &mut dyn ArmBackend,
+    y: &mut dyn ArmBackend,
+    motion_x: &JointMotion,
+    motion_y: &JointMotion,
+) -> (Result<(), BackendError>, Result<(), BackendError>) {
+    std::thread::scope(|scope| {
+        let handle = scope.spawn(move || x.follow(motion_x));
+        let result_y = y.follow(motion_y);
+        let result_x = handle
+            .join()
+            .unwrap_or_else(|_| Err(BackendError("arm_x's control thread panicked".into())));
+        (result_x, result_y)
+    })
+}
