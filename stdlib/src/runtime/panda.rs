@@ -98,6 +98,24 @@ impl Limits {
         gripper_force: 70.0,
     };
 
+    /// The limits a motion is planned with at speed scale `s` (clamped to 0.001–1): every
+    /// velocity × s, acceleration × s², jerk × s³, the angles and the gripper unchanged. This
+    /// is what uniform time scaling by 1/s does to a motion.
+    pub fn scaled(&self, s: f64) -> Limits {
+        let s = if s.is_nan() { 1.0 } else { s.clamp(1e-3, 1.0) };
+        let times = |values: Joints, factor: f64| values.map(|value| value * factor);
+        Limits {
+            velocity: times(self.velocity, s),
+            acceleration: times(self.acceleration, s * s),
+            jerk: times(self.jerk, s * s * s),
+            cartesian_velocity: self.cartesian_velocity * s,
+            cartesian_acceleration: self.cartesian_acceleration * s * s,
+            cartesian_jerk: self.cartesian_jerk * s * s * s,
+            rotation_velocity: self.rotation_velocity * s,
+            ..*self
+        }
+    }
+
     /// Whether `q` lies within the joint limits (inclusive, with `slack` rad to spare).
     pub fn contains(&self, q: &Joints, slack: f64) -> bool {
         (0..7).all(|i| q[i] >= self.q_min[i] - slack && q[i] <= self.q_max[i] + slack)

@@ -516,8 +516,8 @@ fn position_at<const DOF: usize>(trajectory: &Trajectory<DOF>, t: f64) -> [f64; 
 }
 
 /// The joint motion from `from` to `to`: Ruckig under the joint limits scaled by
-/// `speed_scale` (velocity × s, acceleration × s², jerk × s³), slowed until the Cartesian
-/// limits hold, sampled every `dt_s` at most.
+/// `speed_scale` ([`Limits::scaled`]), slowed until the scaled Cartesian limits hold too,
+/// sampled every `dt_s` at most.
 pub fn plan_joint(
     from: &Joints,
     to: &Joints,
@@ -534,23 +534,16 @@ pub fn plan_joint(
             slowdown: 1.0,
         });
     }
-    let s = speed_scale.clamp(1e-3, 1.0);
-    let scaled = |values: &Joints, power: i32| {
-        let mut out = *values;
-        for value in &mut out {
-            *value *= s.powi(power);
-        }
-        out
-    };
+    let planning = limits.scaled(speed_scale);
     let trajectory = ruckig(
         from,
         to,
-        &scaled(&limits.velocity, 1),
-        &scaled(&limits.acceleration, 2),
-        &scaled(&limits.jerk, 3),
+        &planning.velocity,
+        &planning.acceleration,
+        &planning.jerk,
     )?;
     let duration = trajectory.get_duration();
-    time_scaled(duration, dt_s, limits, |times| {
+    time_scaled(duration, dt_s, &planning, |times| {
         let samples: Vec<Joints> = times
             .iter()
             .enumerate()
@@ -612,13 +605,13 @@ pub fn plan_carry(
     let effective = length
         .max(angle * limits.cartesian_velocity / limits.rotation_velocity)
         .max(1e-6);
-    let s = speed_scale.clamp(1e-3, 1.0);
+    let planning = limits.scaled(speed_scale);
     let law = ruckig::<1>(
         &[0.0],
         &[1.0],
-        &[s * limits.cartesian_velocity / effective],
-        &[s * s * limits.cartesian_acceleration / effective],
-        &[s * s * s * limits.cartesian_jerk / effective],
+        &[planning.cartesian_velocity / effective],
+        &[planning.cartesian_acceleration / effective],
+        &[planning.cartesian_jerk / effective],
     )?;
     let duration = law.get_duration();
     let tracking = IkParams {
@@ -627,7 +620,7 @@ pub fn plan_carry(
     };
     // Joint steps beyond this between samples are a jump, not a motion.
     const MAX_STEP_RAD: f64 = 0.25;
-    time_scaled(duration, dt_s, limits, |times| {
+    time_scaled(duration, dt_s, &planning, |times| {
         let mut out = Vec::with_capacity(2);
         for (index, arm) in arms.iter().enumerate() {
             let inverse_base = arm.base.inverse();
