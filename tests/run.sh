@@ -25,6 +25,10 @@ cargo fmt --all -- --check
 
 step "cargo clippy (warnings denied)"
 cargo clippy --workspace --all-targets --locked -- -D warnings
+# The real-arm backend (franka-rs) cannot run here without hardware: lint it, and check the
+# runtime's kinematics against franka-rs's FER model.
+cargo clippy -p duet-stdlib --features franka --all-targets --locked -- -D warnings
+cargo test -p duet-stdlib --features franka --locked --test franka_model
 
 step "cargo test"
 # With CI=true insta fails on a new or changed snapshot instead of writing it.
