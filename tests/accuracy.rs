@@ -244,3 +244,69 @@ fn coordination_meets_its_bars() {
         "dominant and reference right in {agreed} of {found} sequential units"
     );
 }
+
+/// Learned motion patterns (pour, stir, wipe): ≥ 95 % of the truth's found with the right
+/// hand, object and object acted on, and at most one spurious pattern in a hundred
+/// demonstrations; every scenario × mirror × noise × 30/60/120 Hz, two seeds.
+#[test]
+fn motion_patterns_meet_their_bars() {
+    let params = AnalysisParams::default();
+    let pattern_params = duet_passes::PatternParams::default();
+    let (mut truth, mut found, mut spurious, mut demos) = (0, 0, 0, 0);
+    let mut scenarios_with_patterns: Vec<&str> = Vec::new();
+    for case in sweep(&[1, 2]) {
+        let analysed = run_case(&case, &params).expect("generates");
+        let score = duet_eval::score_patterns(&analysed, &pattern_params);
+        if score.truth > 0 && !scenarios_with_patterns.contains(&case.scenario) {
+            scenarios_with_patterns.push(case.scenario);
+        }
+        truth += score.truth;
+        found += score.found;
+        spurious += score.spurious;
+        demos += 1;
+    }
+    scenarios_with_patterns.sort_unstable();
+    assert_eq!(scenarios_with_patterns, ["pour", "stir", "wipe"]);
+    assert!(
+        found as f64 >= 0.95 * truth as f64,
+        "patterns found: {found} of {truth}"
+    );
+    assert!(
+        spurious * 100 <= demos,
+        "{spurious} spurious patterns in {demos} demonstrations"
+    );
+}
+
+/// Sequential variant (b): the cup the bottle pours into is mostly still being lifted while
+/// the bottle comes, so the dominant arm must track it; the pan the cover goes onto, the joint
+/// the profile is assembled onto and the cup stirred in stand still.
+#[test]
+fn a_moving_reference_is_told_from_a_still_one() {
+    let params = AnalysisParams::default();
+    for scenario in ["pour", "pan_cover", "assembly", "stir"] {
+        let (mut units, mut moving) = (0, 0);
+        for case in sweep(&[1, 2])
+            .into_iter()
+            .filter(|case| case.scenario == scenario && case.rate_hz == 60.0)
+        {
+            let analysed = run_case(&case, &params).expect("generates");
+            let coordination = duet_passes::infer_coordination(
+                &analysed.sampled,
+                &analysed.graphs,
+                &duet_passes::CoordinationParams::default(),
+            );
+            for unit in &coordination.units {
+                if unit.mode == duet_ir::Mode::Sequential {
+                    units += 1;
+                    moving += usize::from(unit.reference_moves);
+                }
+            }
+        }
+        assert!(units > 0, "{scenario}: no sequential unit");
+        if scenario == "pour" {
+            assert!(moving * 2 >= units, "{scenario}: {moving} of {units} moving");
+        } else {
+            assert_eq!(moving, 0, "{scenario}: {moving} of {units} moving");
+        }
+    }
+}

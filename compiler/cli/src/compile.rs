@@ -12,14 +12,12 @@ use std::io::Write as _;
 
 use duet_frontend::{Place, ReadError};
 use duet_ir::{HandGraph, Node, SampledRecording, SceneGraphs, Side};
-use duet_passes::{
-    CoordinationParams, allocate_arms, default_robots, detect_interactions, extract_primitives,
-    infer_coordination,
-};
+use duet_passes::{default_robots, detect_interactions, plan_actions};
 use serde::Serialize;
 
 use crate::RecordingArgs;
 use crate::load::load;
+use crate::progress::Stages;
 
 /// What `duet compile` writes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -39,9 +37,13 @@ pub fn run(
     emit: Emit,
     output: Option<&std::path::Path>,
 ) -> Result<(), ReadError> {
+    let mut progress = Stages::new(4);
     let loaded = load(args)?;
+    progress.input(loaded.sampled.clock.frames, loaded.sampled.entities.len());
+    progress.stage("detecting interactions");
     let source = args.path.display().to_string();
     let scene = detect_interactions(&loaded.sampled, &loaded.analysis);
+    progress.stage("planning");
     if let Err(error) = duet_ir::validate_scene(&scene, &loaded.sampled) {
         return Err(ReadError::new(
             &source,
@@ -55,18 +57,12 @@ pub fn run(
     let text = match emit {
         Emit::Scene => scene_json(&source, &scene, &loaded.sampled),
         Emit::Timeline | Emit::Bt => {
-            let mut coordination =
-                infer_coordination(&loaded.sampled, &scene, &CoordinationParams::default());
-            coordination.primitives = extract_primitives(&coordination, &scene, &loaded.sampled);
             let robots = loaded
                 .robots
                 .unwrap_or_else(|| default_robots(&loaded.sampled));
-            for warning in allocate_arms(
-                &mut coordination.primitives,
-                &robots,
-                &scene,
-                &loaded.sampled,
-            ) {
+            let (coordination, warnings) =
+                plan_actions(&loaded.sampled, &scene, &loaded.plan, &robots);
+            for warning in warnings {
                 eprintln!("warning: {}", warning.message);
             }
             // Units per mode, in the order of the modes' table.
@@ -148,6 +144,7 @@ pub fn run(
             }
         }
     };
+    progress.stage("writing");
     match output {
         Some(path) => std::fs::write(path, &text).map_err(|error| {
             ReadError::new(
@@ -159,6 +156,7 @@ pub fn run(
         // A closed pipe (`duet compile x | head`) is not an error of the recording.
         None => drop(std::io::stdout().write_all(text.as_bytes())),
     }
+    progress.finish();
     eprintln!(
         "{source}: {summary}{}",
         output.map_or(String::new(), |path| format!(

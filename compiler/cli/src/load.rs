@@ -10,7 +10,7 @@ use duet_frontend::manifest::{self, CONDITIONING_KEYS, ManifestFile};
 use duet_frontend::scene::{self, HandOverrides, SceneReport};
 use duet_frontend::{Format, Place, ReadError, ReadOptions, detect_format};
 use duet_ir::{Recording, SampledRecording};
-use duet_passes::{AnalysisParams, ConditioningParams, condition};
+use duet_passes::{AnalysisParams, ConditioningParams, PlanParams, condition};
 
 use crate::RecordingArgs;
 
@@ -27,6 +27,9 @@ pub struct Loaded {
     /// The interaction-analysis parameters in force (defaults, then the manifest's
     /// `[analysis]`).
     pub analysis: AnalysisParams,
+    /// The parameters of the passes after the analysis (coordination, motion patterns), from
+    /// the same table.
+    pub plan: PlanParams,
     /// The two arms from the manifest's `[robots]`, when it places them.
     pub robots: Option<duet_ir::Robots>,
 }
@@ -43,16 +46,20 @@ pub fn load(args: &RecordingArgs) -> Result<Loaded, ReadError> {
         None => None,
     };
     let mut analysis_params = AnalysisParams::default();
+    let mut plan_params = PlanParams::default();
     if let Some(manifest) = &manifest {
         let valid: Vec<&str> = CONDITIONING_KEYS
             .iter()
             .chain(AnalysisParams::NAMES)
             .copied()
+            .chain(PlanParams::names())
             .collect();
         manifest.check_analysis_keys(&valid)?;
         for (name, value) in &manifest.manifest.analysis.values {
             // Conditioning keys are not analysis parameters; `set` ignores them.
-            analysis_params.set(name, *value.get_ref());
+            let value = *value.get_ref();
+            analysis_params.set(name, value);
+            plan_params.set(name, value);
         }
     }
     let mut options = ReadOptions {
@@ -140,6 +147,7 @@ pub fn load(args: &RecordingArgs) -> Result<Loaded, ReadError> {
         },
         manifest_path: manifest.map(|manifest| manifest.file),
         analysis: analysis_params,
+        plan: plan_params,
     })
 }
 

@@ -7,6 +7,7 @@
 mod compile;
 mod inspect;
 mod load;
+mod progress;
 mod score;
 mod synth;
 

@@ -12,8 +12,8 @@ use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use duet_passes::{
-    AnalysisParams, ConditioningParams, CoordinationParams, allocate_arms, condition,
-    default_robots, detect_interactions, extract_primitives, infer_coordination,
+    AnalysisParams, ConditioningParams, PlanParams, condition, default_robots, detect_interactions,
+    plan_actions,
 };
 
 fn analysis(c: &mut Criterion) {
@@ -42,22 +42,11 @@ fn analysis(c: &mut Criterion) {
     let robots = default_robots(&sampled);
     group.bench_function(
         "coordination_primitives_arms_10min_120hz_22_entities",
-        |b| {
-            b.iter(|| {
-                let mut coordination =
-                    infer_coordination(black_box(&sampled), &scene, &CoordinationParams::default());
-                coordination.primitives = extract_primitives(&coordination, &scene, &sampled);
-                let warnings =
-                    allocate_arms(&mut coordination.primitives, &robots, &scene, &sampled);
-                (coordination, warnings)
-            })
-        },
+        |b| b.iter(|| plan_actions(black_box(&sampled), &scene, &PlanParams::default(), &robots)),
     );
     // Lowering the units to a plan, checking it against the catalog and printing the XML:
     // target ≤ 5 % of the whole compile.
-    let mut coordination = infer_coordination(&sampled, &scene, &CoordinationParams::default());
-    coordination.primitives = extract_primitives(&coordination, &scene, &sampled);
-    let _ = allocate_arms(&mut coordination.primitives, &robots, &scene, &sampled);
+    let (coordination, _) = plan_actions(&sampled, &scene, &PlanParams::default(), &robots);
     group.bench_function("lower_validate_emit_bt_10min_120hz_22_entities", |b| {
         b.iter(|| {
             let plan = duet_passes::lower_plan(black_box(&coordination), &scene, &sampled);

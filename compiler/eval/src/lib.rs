@@ -379,7 +379,10 @@ pub fn score_coordination(analysed: &Analysed) -> duet_synth::score::Score {
                 (duet_ir::Action::Grasp, _) => "grasp",
                 (duet_ir::Action::Release, _) => "release",
                 (duet_ir::Action::Move, Some(_)) => "place",
-                (duet_ir::Action::Move, None) | (duet_ir::Action::KeepGrasp, _) => return None,
+                (duet_ir::Action::Move, None)
+                | (duet_ir::Action::KeepGrasp | duet_ir::Action::MotionPattern(_), _) => {
+                    return None;
+                }
             };
             Some(duet_synth::score::ScoredEvent {
                 time: analysed.sampled.clock.time(primitive.frame),
@@ -417,4 +420,56 @@ pub fn score_coordination(analysed: &Analysed) -> duet_synth::score::Score {
         events: Some(truth_events),
     };
     duet_synth::score::score(&prediction, &truth)
+}
+
+/// How the recognised motion patterns of one demonstration compare with its truth.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct PatternScore {
+    /// Patterns (pour, stir, wipe) in the truth.
+    pub truth: usize,
+    /// Of those, recognised: same pattern, hand, object and object acted on, with the truth's
+    /// start inside the recognised stretch give or take a second.
+    pub found: usize,
+    /// Recognised patterns that match nothing in the truth.
+    pub spurious: usize,
+}
+
+/// Recognises the motion patterns of an analysed demonstration and scores them.
+pub fn score_patterns(analysed: &Analysed, params: &duet_passes::PatternParams) -> PatternScore {
+    let recognised = duet_passes::recognise_patterns(&analysed.graphs, &analysed.sampled, params);
+    let truth = analysed.demo.truth();
+    let clock = &analysed.sampled.clock;
+    let mut used = vec![false; recognised.len()];
+    let mut score = PatternScore::default();
+    for event in truth
+        .events
+        .iter()
+        .filter(|event| matches!(event.kind.as_str(), "pour" | "stir" | "wipe"))
+    {
+        score.truth += 1;
+        let side = event.hand.map(|hand| match hand {
+            TruthSide::Right => Side::Right,
+            TruthSide::Left => Side::Left,
+        });
+        let matched = recognised.iter().enumerate().position(|(index, found)| {
+            !used[index]
+                && found.pattern.as_str() == event.kind
+                && Some(found.hand) == side
+                && node_name(found.object, &analysed.graphs, &analysed.sampled) == event.object
+                && event.on.as_deref()
+                    == analysed
+                        .sampled
+                        .entities
+                        .get(found.reference.index())
+                        .map(|entity| entity.name.as_str())
+                && clock.time(found.start) - 1.0 <= event.time
+                && event.time <= clock.time(found.end) + 1.0
+        });
+        if let Some(index) = matched {
+            used[index] = true;
+            score.found += 1;
+        }
+    }
+    score.spurious = used.iter().filter(|used| !**used).count();
+    score
 }

@@ -50,6 +50,8 @@ pub struct InteractionUnit {
     pub reference: Option<Node>,
     /// A synchronous unit in which an object passes from this hand to the other.
     pub handover_from: Option<crate::scene::Side>,
+    /// A sequential unit whose reference object itself moves: the dominant arm tracks it.
+    pub reference_moves: bool,
 }
 
 /// The Interaction Units of a whole recording; they tile its frames.
@@ -103,6 +105,30 @@ pub enum Action {
     Release,
     /// Keep holding a still object.
     KeepGrasp,
+    /// A learned motion of the held object on another (the target): marked, not replayed.
+    MotionPattern(Pattern),
+}
+
+/// A learned motion a plan marks with a `MotionPattern` slot.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Pattern {
+    /// Tipping the held object over another to pour into it.
+    Pour,
+    /// Small quick circles or strokes of the held object inside another.
+    Stir,
+    /// Wide strokes of the held object back and forth over a surface.
+    Wipe,
+}
+
+impl Pattern {
+    /// The name used in outputs, plans and truth files.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Pattern::Pour => "pour",
+            Pattern::Stir => "stir",
+            Pattern::Wipe => "wipe",
+        }
+    }
 }
 
 impl Action {
@@ -113,6 +139,7 @@ impl Action {
             Action::Grasp => "grasp",
             Action::Release => "release",
             Action::KeepGrasp => "keep_grasp",
+            Action::MotionPattern(_) => "motion_pattern",
         }
     }
 }

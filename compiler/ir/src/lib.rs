@@ -17,7 +17,9 @@ pub mod sampled;
 pub mod scene;
 pub mod validate;
 
-pub use coordination::{Action, Arm, Coordination, InteractionUnit, Mode, Primitive, Robots};
+pub use coordination::{
+    Action, Arm, Coordination, InteractionUnit, Mode, Pattern, Primitive, Robots,
+};
 pub use plan::{Plan, PlanNode, PlanTree, PortValue, leaf_name, parse_pose_text, pose_text};
 pub use recording::{
     Entity, EntityId, Pose, Recording, RecordingBuilder, Role, SourceFormat, TimeSource, Track,

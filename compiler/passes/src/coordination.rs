@@ -30,13 +30,24 @@ pub struct CoordinationParams {
     pub approach_distance_m: f64,
     /// Shortest unit kept (s); shorter ones are absorbed by a neighbour.
     pub min_unit_s: f64,
+    /// A sequential unit's reference object that travels farther than this from where it
+    /// was at the unit's start (for a tenth of the unit) moves (m): the plan then tracks it.
+    pub moving_reference_m: f64,
 }
+
+crate::named_parameters!(
+    CoordinationParams;
+    approach_distance_m,
+    min_unit_s,
+    moving_reference_m,
+);
 
 impl Default for CoordinationParams {
     fn default() -> Self {
         CoordinationParams {
             approach_distance_m: 0.25,
             min_unit_s: 0.2,
+            moving_reference_m: 0.05,
         }
     }
 }
@@ -67,10 +78,51 @@ pub fn infer_coordination(
     let min_frames = ((params.min_unit_s * scene.rate_hz).round() as usize).max(1);
     let mut units = absorb_short(runs_of(&labels), min_frames);
     mark_handovers(&mut units, scene);
+    mark_moving_references(&mut units, sampled, scene, params);
     Coordination {
         rate_hz: scene.rate_hz,
         units,
         primitives: Vec::new(),
+    }
+}
+
+/// A sequential unit whose reference object travels (the cup is carried while the bottle pours
+/// into it) is marked, so that the plan has the dominant arm track the reference in a loop.
+/// It moves when the 90th percentile of its distance from where it was in the unit's first
+/// 0.2 s exceeds `moving_reference_m`, so that noise and outliers alone do not move it.
+fn mark_moving_references(
+    units: &mut [InteractionUnit],
+    sampled: &SampledRecording,
+    scene: &SceneGraphs,
+    params: &CoordinationParams,
+) {
+    let start_frames = ((0.2 * scene.rate_hz).round() as usize).max(1);
+    for unit in units.iter_mut() {
+        let Some(reference) = unit.reference.filter(|_| unit.mode == Mode::Sequential) else {
+            continue;
+        };
+        let Some(&id) = members(reference, scene).first() else {
+            continue;
+        };
+        let track = &sampled.tracks[id.index()];
+        let positions: Vec<_> = (unit.start..unit.end.min(track.poses.len()))
+            .filter_map(|k| track.pose(k).map(|pose| pose.translation.vector))
+            .collect();
+        let opening: Vec<Option<_>> = positions
+            .iter()
+            .take(start_frames)
+            .map(|p| Some(*p))
+            .collect();
+        let Some(origin) = crate::interactions::signals::median_of(&opening) else {
+            continue;
+        };
+        let mut distances: Vec<f64> = positions.iter().map(|p| (p - origin).norm()).collect();
+        distances.sort_by(f64::total_cmp);
+        let high = distances
+            .get(distances.len() * 9 / 10)
+            .copied()
+            .unwrap_or(0.0);
+        unit.reference_moves = high > params.moving_reference_m;
     }
 }
 
@@ -341,6 +393,7 @@ fn runs_of(labels: &[Label]) -> Vec<InteractionUnit> {
                 dominant: label.dominant,
                 reference: label.reference,
                 handover_from: None,
+                reference_moves: false,
             }),
         }
     }
@@ -416,6 +469,7 @@ mod tests {
             dominant: None,
             reference: None,
             handover_from: None,
+            reference_moves: false,
         }
     }
 

@@ -3,9 +3,40 @@
 //! Architecture invariant: passes see only the IR (`duet-ir`) and do no IO (this crate's
 //! `clippy.toml` forbids it). Each pass's output can be checked with `duet_ir::validate_*`.
 
+/// Declares the manifest names of a parameter struct's `f64` fields once, for its `set`, `get`
+/// and `NAMES`.
+#[macro_export]
+#[doc(hidden)]
+macro_rules! named_parameters {
+    ($params:ident; $($field:ident),* $(,)?) => {
+        impl $params {
+            /// The parameters' names, as the manifest's `[analysis]` table spells them.
+            pub const NAMES: &'static [&'static str] = &[$(stringify!($field)),*];
+
+            /// Sets the parameter `name`; `false` when there is no such parameter.
+            pub fn set(&mut self, name: &str, value: f64) -> bool {
+                match name {
+                    $(stringify!($field) => self.$field = value,)*
+                    _ => return false,
+                }
+                true
+            }
+
+            /// The value of the parameter `name`.
+            pub fn get(&self, name: &str) -> Option<f64> {
+                match name {
+                    $(stringify!($field) => Some(self.$field),)*
+                    _ => None,
+                }
+            }
+        }
+    };
+}
+
 pub mod condition;
 pub mod coordination;
 pub mod interactions;
+pub mod patterns;
 pub mod plan;
 pub mod primitives;
 
@@ -13,5 +44,69 @@ pub use condition::{ConditioningParams, condition};
 pub use coordination::{CoordinationParams, infer_coordination};
 pub use duet_ir::pose_text;
 pub use interactions::{AnalysisParams, detect_interactions};
+pub use patterns::{PatternParams, recognise_patterns};
 pub use plan::lower_plan;
 pub use primitives::{PANDA_REACH_M, allocate_arms, default_robots, extract_primitives};
+
+/// Parameters of the passes after interaction detection: coordination and motion patterns.
+/// Every one can be overridden in the manifest's `[analysis]` table.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PlanParams {
+    /// Segmentation into units.
+    pub coordination: CoordinationParams,
+    /// Recognition of learned motions.
+    pub patterns: PatternParams,
+}
+
+impl PlanParams {
+    /// Every parameter's name, as the manifest's `[analysis]` table spells it.
+    pub fn names() -> impl Iterator<Item = &'static str> {
+        CoordinationParams::NAMES
+            .iter()
+            .chain(PatternParams::NAMES)
+            .copied()
+    }
+
+    /// Sets the parameter `name`; `false` when there is no such parameter.
+    pub fn set(&mut self, name: &str, value: f64) -> bool {
+        self.coordination.set(name, value) || self.patterns.set(name, value)
+    }
+
+    /// The value of the parameter `name`.
+    pub fn get(&self, name: &str) -> Option<f64> {
+        self.coordination
+            .get(name)
+            .or_else(|| self.patterns.get(name))
+    }
+}
+
+/// The passes from scene graphs to robot actions, in order: coordination inference and
+/// segmentation, primitive extraction, learned motion patterns, role allocation. Returns the
+/// units with their primitives (arms allocated) and a warning for every pose no arm reaches.
+pub fn plan_actions(
+    sampled: &duet_ir::SampledRecording,
+    scene: &duet_ir::SceneGraphs,
+    params: &PlanParams,
+    robots: &duet_ir::Robots,
+) -> (duet_ir::Coordination, Vec<duet_ir::Warning>) {
+    let mut coordination = infer_coordination(sampled, scene, &params.coordination);
+    let mut actions = extract_primitives(&coordination, scene, sampled);
+    let patterns = recognise_patterns(scene, sampled, &params.patterns);
+    actions.extend(patterns::pattern_primitives(
+        &coordination,
+        &patterns,
+        scene,
+        sampled,
+    ));
+    actions.sort_by_key(|primitive| {
+        (
+            primitive.frame,
+            primitive.unit,
+            primitive.hand,
+            primitive.action,
+        )
+    });
+    coordination.primitives = actions;
+    let warnings = allocate_arms(&mut coordination.primitives, robots, scene, sampled);
+    (coordination, warnings)
+}

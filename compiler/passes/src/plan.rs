@@ -45,6 +45,9 @@ struct Lowering<'a> {
     keys: Vec<(String, String)>,
     /// The HO θ of each arm's current grasp.
     grasp: [Option<Pose>; 2],
+    /// While lowering the dominant arm of a sequential unit whose reference moves: the
+    /// reference, which that arm tracks instead of going to it once.
+    tracking: Option<Node>,
 }
 
 impl Lowering<'_> {
@@ -121,6 +124,49 @@ impl Lowering<'_> {
         PlanNode::Sequence(vec![detect, PlanNode::Fallback(vec![at, go])])
     }
 
+    /// Sequential variant (b): the reference moves, so `arm` follows it — detect it, go to
+    /// its pose × offset — until the held `object` is at it (`relative` in its frame).
+    fn track(
+        &mut self,
+        arm: Arm,
+        reference: &str,
+        offset: &Pose,
+        object: &str,
+        relative: &Pose,
+    ) -> PlanNode {
+        let key = self.key(reference);
+        let detect = self.leaf(
+            "DetectObject",
+            reference,
+            vec![
+                ("object", PortValue::Literal(reference.to_owned())),
+                ("pose", PortValue::Key(key.clone())),
+            ],
+        );
+        let go = self.leaf(
+            "ExecuteTrajectory",
+            reference,
+            vec![
+                ("arm", PortValue::Literal(arm.as_str().to_owned())),
+                ("target", PortValue::Key(key)),
+                ("offset", PortValue::Literal(pose_text(offset))),
+            ],
+        );
+        let there = self.leaf(
+            "ObjectAt",
+            object,
+            vec![
+                ("object", PortValue::Literal(object.to_owned())),
+                ("reference", PortValue::Literal(reference.to_owned())),
+                ("relative", PortValue::Literal(pose_text(relative))),
+            ],
+        );
+        PlanNode::Retry {
+            attempts: None,
+            child: Box::new(PlanNode::Sequence(vec![detect, go, there])),
+        }
+    }
+
     fn arm_leaf(&mut self, id: &str, arm: Arm, object: &str) -> PlanNode {
         self.leaf(
             id,
@@ -143,13 +189,36 @@ impl Lowering<'_> {
                 vec![self.move_to(arm, &object, &primitive.pose)]
             }
             (Action::Move, Some(target)) => {
+                let tracked = self.tracking.is_some_and(|reference| {
+                    let reference = members(reference, self.scene);
+                    members(target, self.scene)
+                        .iter()
+                        .any(|member| reference.contains(member))
+                });
                 let target = self.name(target);
                 let offset = primitive.pose * self.grasp[side].unwrap_or_else(Pose::identity);
-                vec![self.move_to(arm, &target, &offset)]
+                if tracked {
+                    vec![self.track(arm, &target, &offset, &object, &primitive.pose)]
+                } else {
+                    vec![self.move_to(arm, &target, &offset)]
+                }
             }
             (Action::Grasp, _) => vec![self.arm_leaf("Grasp", arm, &object)],
             (Action::Release, _) => vec![self.arm_leaf("Release", arm, &object)],
             (Action::KeepGrasp, _) => vec![self.arm_leaf("KeepGrasp", arm, &object)],
+            (Action::MotionPattern(pattern), target) => {
+                let reference = target.map_or_else(|| object.clone(), |node| self.name(node));
+                vec![self.leaf(
+                    "MotionPattern",
+                    &object,
+                    vec![
+                        ("arm", PortValue::Literal(arm.as_str().to_owned())),
+                        ("object", PortValue::Literal(object.clone())),
+                        ("pattern", PortValue::Literal(pattern.as_str().to_owned())),
+                        ("reference", PortValue::Literal(reference)),
+                    ],
+                )]
+            }
         }
     }
 
@@ -178,8 +247,12 @@ impl Lowering<'_> {
                 .and_then(|p| p.arm)
                 .unwrap_or(if side == Side::Right { Arm::X } else { Arm::Y })
         };
+        self.tracking = unit
+            .reference
+            .filter(|_| unit.mode == Mode::Sequential && unit.reference_moves);
         let right = self.sequence_of(primitives, Side::Right);
         let left = self.sequence_of(primitives, Side::Left);
+        self.tracking = None;
         match unit.mode {
             Mode::Synchronous => {
                 // A shared move of one object by both hands is one coordinated trajectory.
@@ -329,6 +402,7 @@ pub fn lower_plan(
         count: 0,
         keys: Vec::new(),
         grasp: [None, None],
+        tracking: None,
     };
     let mut trees = Vec::new();
     let mut main = Vec::new();

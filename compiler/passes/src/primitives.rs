@@ -55,16 +55,18 @@ fn object_at(node: Node, scene: &SceneGraphs) -> Option<EntityId> {
     members(node, scene).first().copied()
 }
 
-/// The hand–object interaction of `side` with `node` that covers `frame`.
+/// The hand–object interaction of `side` with `node` that covers `frame`, else the first one
+/// after it (a sequential unit opens with the approach, before the grasp).
 fn hand_object_at(
     scene: &SceneGraphs,
     side: Side,
     node: Node,
     frame: usize,
 ) -> Option<&Interaction> {
+    // Interactions come in time order of their start, so the first that has not ended by
+    // `frame` either covers it or is the next one.
     scene.interactions.iter().find(|interaction| {
-        interaction.start <= frame
-            && frame < interaction.end
+        interaction.end > frame
             && interaction.kind
                 == InteractionKind::HandObject {
                     hand: side,

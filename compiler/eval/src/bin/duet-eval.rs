@@ -46,6 +46,18 @@ fn main() {
         return;
     }
 
+    if args.iter().any(|arg| arg == "--patterns") {
+        let mut pattern_params = duet_passes::PatternParams::default();
+        for pair in args.windows(2).filter(|pair| pair[0] == "--set-pattern") {
+            match parse_setting(&pair[1]) {
+                Some((name, value)) if pattern_params.set(name, value) => {}
+                _ => usage(&pair[1]),
+            }
+        }
+        patterns_report(&sweep(&seed_list), &params, &pattern_params, verbose);
+        return;
+    }
+
     if args.iter().any(|arg| arg == "--coordination") {
         coordination_report(&sweep(&seed_list), only, &params, verbose);
         return;
@@ -169,6 +181,67 @@ fn run(
 
 /// Coordination against the truth, per scenario and noise: frame-wise mode accuracy, how many
 /// collapsed mode sequences match, and dominant/reference agreement.
+/// Recall and spurious patterns per scenario and noise, over every case.
+fn patterns_report(
+    cases: &[Case],
+    params: &AnalysisParams,
+    pattern_params: &duet_passes::PatternParams,
+    verbose: bool,
+) {
+    let mut rows: Vec<(String, duet_eval::PatternScore, usize)> = Vec::new();
+    for case in cases {
+        let analysed = analyse(case, params);
+        let score = duet_eval::score_patterns(&analysed, pattern_params);
+        if verbose && (score.found < score.truth || score.spurious > 0) {
+            println!(
+                "{:<48} truth {} found {} spurious {}",
+                case.label(),
+                score.truth,
+                score.found,
+                score.spurious
+            );
+            for found in
+                duet_passes::recognise_patterns(&analysed.graphs, &analysed.sampled, pattern_params)
+            {
+                println!(
+                    "    {} {} {:?} on {} {:.2}-{:.2} s",
+                    found.pattern.as_str(),
+                    found.hand.as_str(),
+                    found.object,
+                    analysed.sampled.entities[found.reference.index()].name,
+                    analysed.sampled.clock.time(found.start),
+                    analysed.sampled.clock.time(found.end)
+                );
+            }
+        }
+        for key in [
+            format!("{} {}", case.scenario, case.noise.as_str()),
+            format!("all {}", case.noise.as_str()),
+        ] {
+            let index = rows
+                .iter()
+                .position(|(name, _, _)| *name == key)
+                .unwrap_or_else(|| {
+                    rows.push((key, duet_eval::PatternScore::default(), 0));
+                    rows.len() - 1
+                });
+            let row = &mut rows[index];
+            row.1.truth += score.truth;
+            row.1.found += score.found;
+            row.1.spurious += score.spurious;
+            row.2 += 1;
+        }
+    }
+    println!("| scenario, noise | demos | patterns in truth | recognised | spurious |");
+    println!("|---|---|---|---|---|");
+    for (name, score, demos) in rows {
+        println!(
+            "| {name} | {demos} | {} | {} | {} |",
+            score.truth, score.found, score.spurious
+        );
+    }
+}
+
 fn coordination_report(
     cases: &[Case],
     only: Option<&String>,

@@ -80,34 +80,8 @@ impl Default for AnalysisParams {
     }
 }
 
-/// Declares the manifest names of the parameters once, for `set`, `get` and `NAMES`.
-macro_rules! named_parameters {
-    ($($field:ident),* $(,)?) => {
-        impl AnalysisParams {
-            /// The parameters' names, as the manifest's `[analysis]` table spells them.
-            pub const NAMES: &'static [&'static str] = &[$(stringify!($field)),*];
-
-            /// Sets the parameter `name`; `false` when there is no such parameter.
-            pub fn set(&mut self, name: &str, value: f64) -> bool {
-                match name {
-                    $(stringify!($field) => self.$field = value,)*
-                    _ => return false,
-                }
-                true
-            }
-
-            /// The value of the parameter `name`.
-            pub fn get(&self, name: &str) -> Option<f64> {
-                match name {
-                    $(stringify!($field) => Some(self.$field),)*
-                    _ => None,
-                }
-            }
-        }
-    };
-}
-
-named_parameters!(
+crate::named_parameters!(
+    AnalysisParams;
     window_s,
     median_s,
     noise_floor_m,
