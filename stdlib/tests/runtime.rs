@@ -285,25 +285,31 @@ struct Recorder {
     commands: Arc<Mutex<Vec<String>>>,
 }
 
+fn record(commands: &Mutex<Vec<String>>, what: &str) {
+    if let Ok(mut commands) = commands.lock() {
+        commands.push(what.to_owned());
+    }
+}
+
 impl ArmBackend for Recorder {
     fn joints(&mut self) -> Result<Joints, BackendError> {
         Ok(self.q)
     }
     fn follow(&mut self, motion: &JointMotion) -> Result<(), BackendError> {
-        self.commands.lock().unwrap().push("follow".into());
+        record(&self.commands, "follow");
         self.q = motion.last();
         Ok(())
     }
     fn grasp(&mut self, _: f64, _: f64, _: f64) -> Result<bool, BackendError> {
-        self.commands.lock().unwrap().push("grasp".into());
+        record(&self.commands, "grasp");
         Ok(true)
     }
     fn open(&mut self, _: f64, _: f64) -> Result<(), BackendError> {
-        self.commands.lock().unwrap().push("open".into());
+        record(&self.commands, "open");
         Ok(())
     }
     fn stop(&mut self) -> Result<(), BackendError> {
-        self.commands.lock().unwrap().push("stop".into());
+        record(&self.commands, "stop");
         Ok(())
     }
 }
@@ -323,7 +329,9 @@ fn recorded(config: Config) -> (Runtime, [Arc<Mutex<Vec<String>>>; 2]) {
             commands: logs[1].clone(),
         }),
     ];
-    let mut runtime = Runtime::new(Robots::side_by_side(0.0), config, backends).unwrap();
+    let Ok(mut runtime) = Runtime::new(Robots::side_by_side(0.0), config, backends) else {
+        panic!("the recorded arms start within their limits");
+    };
     runtime.add_object("cup", Object::at(turned(0.45, -0.35, 0.05, 0.3)));
     runtime.add_object("plate", Object::at(at(0.40, -0.10, 0.0)));
     (runtime, logs)
@@ -410,13 +418,15 @@ fn a_dry_run_commands_nothing_and_matches_the_executed_run() {
 fn box_held_by_both(config: Config) -> Runtime {
     let mut runtime = Runtime::simulated(Robots::side_by_side(0.0), config);
     runtime.add_object("box", Object::at(at(0.55, 0.0, 0.1)));
-    let held = runtime.object_pose("box").unwrap();
-    runtime
-        .execute_trajectory("x_to_box", Arm::X, &held, &at(0.0, -0.15, 0.0))
-        .unwrap();
-    runtime
-        .execute_trajectory("y_to_box", Arm::Y, &held, &at(0.0, 0.15, 0.0))
-        .unwrap();
+    let held = at(0.55, 0.0, 0.1);
+    assert_eq!(
+        runtime.execute_trajectory("x_to_box", Arm::X, &held, &at(0.0, -0.15, 0.0)),
+        Ok(Status::Success)
+    );
+    assert_eq!(
+        runtime.execute_trajectory("y_to_box", Arm::Y, &held, &at(0.0, 0.15, 0.0)),
+        Ok(Status::Success)
+    );
     assert_eq!(
         runtime.grasp("x_grasp", Arm::X, "box", 30.0),
         Ok(Status::Success)
