@@ -5,4 +5,5 @@
 //! against will live here too.
 
 pub mod catalog;
+pub mod prelude;
 pub mod runtime;

@@ -1,0 +1,532 @@
+//! Printing a plan as DSL text: the plan becomes a syntax tree in the most readable form
+//! that lowers back to exactly the same plan, and the formatter lays it out.
+//!
+//! - The tree of a unit prints as its coordination block when its id says the mode and its
+//!   root has the block's shape: `…_one_arm` a sequence of one arm's nodes, `…_uncoordinated`
+//!   and `…_sequential` a parallel of two one-arm sequences, `…_synchronous` a sequence (a
+//!   handover when it starts with the giving arm's `KeepGrasp` and the taking arm grasps the
+//!   object); anything else prints as plain control nodes.
+//! - In an arm's block, a node's `arm` is left out when it is the block's arm and comes first.
+//! - Poses print in millimetres and degrees when that gives back the same text, else as the
+//!   quaternion, else quoted; lengths with `m`, forces with `N`.
+//! - A leaf's name prints (`as …`) only when it differs from its default `leaf_name`, or
+//!   when the plan still holds calls (whose expansion would renumber the defaults).
+//! - An `objects` line lists every object the plan names, so a hand edit is checked.
+
+use duet_ir::{Plan, PlanNode, PortValue, leaf_name};
+use duet_stdlib::catalog::{self, PortType};
+
+use crate::ast::{
+    Arg, ArmBlock, Block, Body, Call, File, Ident, Item, Node, NodeKind, Number, Objects,
+    Role, RoleBlock, Span, Tree, Value, ValueKind, Word,
+};
+use crate::lower::Library;
+use crate::types::ParamType;
+
+/// Words that would read as something else where a value is expected.
+const RESERVED: [&str; 1] = ["identity"];
+
+/// Whether `text` can be written bare: an identifier that is no keyword of values.
+pub fn is_ident(text: &str) -> bool {
+    let mut chars = text.chars();
+    chars
+        .next()
+        .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+        && !RESERVED.contains(&text)
+}
+
+/// `text` bare when it can be, else quoted.
+pub fn word(text: &str) -> String {
+    if is_ident(text) {
+        text.to_owned()
+    } else {
+        crate::parse::quote(text)
+    }
+}
+
+/// Whether `text` is a number as the grammar writes one.
+fn is_number(text: &str) -> bool {
+    let digits = text.strip_prefix('-').unwrap_or(text);
+    let (mantissa, exponent) = match digits.find(['e', 'E']) {
+        Some(at) => (&digits[..at], Some(&digits[at + 1..])),
+        None => (digits, None),
+    };
+    let (int, frac) = mantissa.split_once('.').unwrap_or((mantissa, "0"));
+    let all_digits = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
+    all_digits(int)
+        && all_digits(frac)
+        && exponent.is_none_or(|e| all_digits(e.strip_prefix(['+', '-']).unwrap_or(e)))
+        && text.parse::<f64>().is_ok_and(f64::is_finite)
+}
+
+/// The plan as DSL text; calls resolve against the prelude.
+pub fn print(plan: &Plan) -> String {
+    print_with(plan, Library::prelude())
+}
+
+/// The plan as DSL text; calls resolve against `library` (their parameter types decide how
+/// their arguments print).
+pub fn print_with(plan: &Plan, library: &Library) -> String {
+    crate::format::format_file(&to_ast(plan, library), "")
+}
+
+/// The syntax tree [`print`] lays out.
+pub fn to_ast(plan: &Plan, library: &Library) -> File {
+    let mut printer = ToAst {
+        library,
+        has_calls: has_calls(plan),
+        leaves: 0,
+        objects: Vec::new(),
+    };
+    let trees: Vec<Item> = plan
+        .trees
+        .iter()
+        .map(|tree| {
+            Item::Tree(Tree {
+                name: ident(&tree.id),
+                params: None,
+                body: printer.tree_body(&tree.id, &tree.root),
+                span: Span::default(),
+            })
+        })
+        .collect();
+    let mut items = Vec::new();
+    if !printer.objects.is_empty() {
+        items.push(Item::Objects(Objects {
+            names: printer.objects.iter().map(|name| to_word(name)).collect(),
+            span: Span::default(),
+        }));
+    }
+    items.extend(trees);
+    File {
+        items,
+        comments: Vec::new(),
+    }
+}
+
+fn has_calls(plan: &Plan) -> bool {
+    fn walk(node: &PlanNode) -> bool {
+        match node {
+            PlanNode::Sequence(children)
+            | PlanNode::Fallback(children)
+            | PlanNode::Parallel { children, .. } => children.iter().any(walk),
+            PlanNode::Retry { child, .. } | PlanNode::Timeout { child, .. } => walk(child),
+            PlanNode::Call { .. } => true,
+            PlanNode::SubTree(_) | PlanNode::Leaf { .. } => false,
+        }
+    }
+    plan.trees.iter().any(|tree| walk(&tree.root))
+}
+
+fn ident(text: &str) -> Ident {
+    Ident {
+        text: text.to_owned(),
+        span: Span::default(),
+    }
+}
+
+fn to_word(text: &str) -> Word {
+    Word {
+        text: text.to_owned(),
+        quoted: !is_ident(text),
+        span: Span::default(),
+    }
+}
+
+fn number(text: String) -> Number {
+    Number {
+        text,
+        span: Span::default(),
+    }
+}
+
+fn node(kind: NodeKind) -> Node {
+    Node {
+        kind,
+        span: Span::default(),
+    }
+}
+
+fn block(nodes: Vec<Node>) -> Block {
+    Block {
+        nodes,
+        span: Span::default(),
+    }
+}
+
+fn value(kind: ValueKind) -> Value {
+    Value {
+        kind,
+        span: Span::default(),
+    }
+}
+
+struct ToAst<'l> {
+    library: &'l Library,
+    has_calls: bool,
+    /// Leaves printed so far (the default names' index).
+    leaves: usize,
+    /// Objects named, in order of first appearance.
+    objects: Vec<String>,
+}
+
+impl ToAst<'_> {
+    /// The types of a node's arguments: the catalog's ports, a definition's parameters.
+    fn arg_type(&self, node: &PlanNode, name: &str) -> Option<ParamType> {
+        match node {
+            PlanNode::Leaf { id, .. } => catalog::node(id)
+                .and_then(|node| node.ports.iter().find(|port| port.name == name))
+                .map(|port| ParamType::Port(port.kind)),
+            PlanNode::Call { tree, .. } => self
+                .library
+                .params(tree)
+                .and_then(|params| params.iter().find(|(param, _)| param == name))
+                .map(|(_, ty)| *ty),
+            PlanNode::Sequence(_)
+            | PlanNode::Fallback(_)
+            | PlanNode::Parallel { .. }
+            | PlanNode::Retry { .. }
+            | PlanNode::Timeout { .. }
+            | PlanNode::SubTree(_) => None,
+        }
+    }
+
+    /// Whether the node takes an `arm` that an arm's block fills in.
+    fn takes_arm(&self, node: &PlanNode) -> bool {
+        self.arg_type(node, "arm") == Some(ParamType::Port(PortType::Arm))
+    }
+
+    /// The one arm every node under `node` uses, if there is exactly one and every node that
+    /// takes an arm names it.
+    fn single_arm(&self, node: &PlanNode) -> Option<String> {
+        let mut arms = Vec::new();
+        if !self.collect_arms(node, &mut arms) {
+            return None;
+        }
+        arms.dedup();
+        match arms.as_slice() {
+            [one] => Some(one.clone()),
+            _ => None,
+        }
+    }
+
+    /// Every literal arm under `node`; false if a node that takes an arm has none, or a key.
+    fn collect_arms(&self, node: &PlanNode, arms: &mut Vec<String>) -> bool {
+        match node {
+            PlanNode::Sequence(children)
+            | PlanNode::Fallback(children)
+            | PlanNode::Parallel { children, .. } => {
+                children.iter().all(|child| self.collect_arms(child, arms))
+            }
+            PlanNode::Retry { child, .. } | PlanNode::Timeout { child, .. } => {
+                self.collect_arms(child, arms)
+            }
+            PlanNode::SubTree(_) => true,
+            PlanNode::Leaf { ports: args, .. } | PlanNode::Call { args, .. } => {
+                // An unknown subtree: its arms are unknown.
+                if let PlanNode::Call { tree, .. } = node
+                    && self.library.params(tree).is_none()
+                {
+                    return false;
+                }
+                if self.takes_arm(node) && !args.iter().any(|(name, _)| name == "arm") {
+                    return false;
+                }
+                for (name, value) in args {
+                    if self.arg_type(node, name) == Some(ParamType::Port(PortType::Arm)) {
+                        match value {
+                            PortValue::Literal(arm) => {
+                                if !arms.contains(arm) {
+                                    arms.push(arm.clone());
+                                }
+                            }
+                            PortValue::Key(_) => return false,
+                        }
+                    }
+                }
+                true
+            }
+        }
+    }
+
+    fn tree_body(&mut self, id: &str, root: &PlanNode) -> Body {
+        let mode = |suffix: &str| id.ends_with(suffix);
+        match root {
+            PlanNode::Sequence(children) => {
+                // A unit of one arm's nodes (an uncoordinated or sequential unit whose other
+                // arm had nothing to do reads the same).
+                if (mode("_one_arm") || mode("_idle") || mode("_uncoordinated") || mode("_sequential"))
+                    && let Some(arm) = self.single_arm(root)
+                {
+                    let body = self.block(children, Some(&arm));
+                    return Body::Node(node(NodeKind::OneArm {
+                        arm: ident(&arm),
+                        body,
+                    }));
+                }
+                if (mode("_synchronous") || mode("_handover"))
+                    && let Some((object, from, to)) = self.handover(children)
+                {
+                    let body = self.block(children, Some(&to));
+                    return Body::Node(node(NodeKind::Handover {
+                        object: to_word(&object),
+                        from: ident(&from),
+                        to: ident(&to),
+                        body,
+                    }));
+                }
+                if mode("_synchronous") {
+                    let body = self.block(children, None);
+                    return Body::Node(node(NodeKind::Synchronous(body)));
+                }
+                Body::Block(self.block(children, None))
+            }
+            PlanNode::Parallel {
+                success: 2,
+                children,
+            } if mode("_sequential") || mode("_uncoordinated") => {
+                if let [PlanNode::Sequence(first), PlanNode::Sequence(second)] =
+                    children.as_slice()
+                    && let (Some(a), Some(b)) =
+                        (self.single_arm(&children[0]), self.single_arm(&children[1]))
+                    && a != b
+                {
+                    let first_block = self.block(first, Some(&a));
+                    let second_block = self.block(second, Some(&b));
+                    let kind = if mode("_sequential") {
+                        NodeKind::Sequential {
+                            roles: vec![
+                                RoleBlock {
+                                    role: Role::Dominant,
+                                    arm: ident(&a),
+                                    body: first_block,
+                                    span: Span::default(),
+                                },
+                                RoleBlock {
+                                    role: Role::Reference,
+                                    arm: ident(&b),
+                                    body: second_block,
+                                    span: Span::default(),
+                                },
+                            ],
+                            braces: Span::default(),
+                        }
+                    } else {
+                        NodeKind::Uncoordinated {
+                            branches: vec![
+                                ArmBlock {
+                                    arm: ident(&a),
+                                    body: first_block,
+                                    span: Span::default(),
+                                },
+                                ArmBlock {
+                                    arm: ident(&b),
+                                    body: second_block,
+                                    span: Span::default(),
+                                },
+                            ],
+                            braces: Span::default(),
+                        }
+                    };
+                    return Body::Node(node(kind));
+                }
+                Body::Node(self.node(root, None))
+            }
+            PlanNode::Fallback(_)
+            | PlanNode::Parallel { .. }
+            | PlanNode::Retry { .. }
+            | PlanNode::Timeout { .. }
+            | PlanNode::SubTree(_)
+            | PlanNode::Call { .. }
+            | PlanNode::Leaf { .. } => Body::Node(self.node(root, None)),
+        }
+    }
+
+    /// (object, giving arm, taking arm) when `children` read as a handover: the first is the
+    /// giver's `KeepGrasp` of the object, the taker grasps it, and every node names its arm.
+    fn handover(&self, children: &[PlanNode]) -> Option<(String, String, String)> {
+        let [PlanNode::Leaf { id, ports, .. }, ..] = children else {
+            return None;
+        };
+        if id != "KeepGrasp" {
+            return None;
+        }
+        let literal = |ports: &[(String, PortValue)], name: &str| {
+            ports.iter().find_map(|(port, value)| match value {
+                PortValue::Literal(text) if port == name => Some(text.clone()),
+                PortValue::Literal(_) | PortValue::Key(_) => None,
+            })
+        };
+        let from = literal(ports, "arm")?;
+        let object = literal(ports, "object")?;
+        let to = if from == "arm_x" { "arm_y" } else { "arm_x" };
+        let grasps = children.iter().any(|child| {
+            matches!(child, PlanNode::Leaf { id, ports, .. }
+                if id == "Grasp"
+                    && literal(ports, "arm").as_deref() == Some(to)
+                    && literal(ports, "object").as_deref() == Some(object.as_str()))
+        });
+        let mut arms = Vec::new();
+        let complete = children
+            .iter()
+            .all(|child| self.collect_arms(child, &mut arms));
+        (grasps && complete && (from == "arm_x" || from == "arm_y"))
+            .then(|| (object, from, to.to_owned()))
+    }
+
+    fn block(&mut self, children: &[PlanNode], scope: Option<&str>) -> Block {
+        block(
+            children
+                .iter()
+                .map(|child| self.node(child, scope))
+                .collect(),
+        )
+    }
+
+    /// A decorator's block: a sequence of several children prints as its children.
+    fn decorated(&mut self, child: &PlanNode, scope: Option<&str>) -> Block {
+        match child {
+            PlanNode::Sequence(children) if children.len() != 1 => self.block(children, scope),
+            PlanNode::Sequence(_)
+            | PlanNode::Fallback(_)
+            | PlanNode::Parallel { .. }
+            | PlanNode::Retry { .. }
+            | PlanNode::Timeout { .. }
+            | PlanNode::SubTree(_)
+            | PlanNode::Call { .. }
+            | PlanNode::Leaf { .. } => block(vec![self.node(child, scope)]),
+        }
+    }
+
+    fn node(&mut self, plan_node: &PlanNode, scope: Option<&str>) -> Node {
+        match plan_node {
+            PlanNode::Sequence(children) => node(NodeKind::Sequence(self.block(children, scope))),
+            PlanNode::Fallback(children) => node(NodeKind::Fallback(self.block(children, scope))),
+            PlanNode::Parallel { success, children } => {
+                let success =
+                    (*success != children.len()).then(|| number(success.to_string()));
+                node(NodeKind::Parallel {
+                    success,
+                    body: self.block(children, scope),
+                })
+            }
+            PlanNode::Retry { attempts, child } => node(NodeKind::Retry {
+                attempts: attempts.map(|n| number(n.to_string())),
+                body: self.decorated(child, scope),
+            }),
+            PlanNode::Timeout { msec, child } => {
+                let (amount, unit) = if *msec > 0 && msec % 60_000 == 0 {
+                    (msec / 60_000, "min")
+                } else if *msec > 0 && msec % 1000 == 0 {
+                    (msec / 1000, "s")
+                } else {
+                    (*msec, "ms")
+                };
+                node(NodeKind::Timeout {
+                    amount: number(amount.to_string()),
+                    unit: ident(unit),
+                    body: self.decorated(child, scope),
+                })
+            }
+            PlanNode::SubTree(id) => node(NodeKind::Run(ident(id))),
+            PlanNode::Call { tree, args } => {
+                let args = self.args(plan_node, args, scope);
+                node(NodeKind::Call(Call {
+                    name: ident(tree),
+                    args,
+                    parens: Span::default(),
+                    label: None,
+                }))
+            }
+            PlanNode::Leaf { id, name, ports } => {
+                self.leaves += 1;
+                let label = (!name.is_empty()
+                    && (self.has_calls || *name != leaf_name(id, ports, self.leaves)))
+                .then(|| to_word(name));
+                let args = self.args(plan_node, ports, scope);
+                node(NodeKind::Call(Call {
+                    name: ident(id),
+                    args,
+                    parens: Span::default(),
+                    label,
+                }))
+            }
+        }
+    }
+
+    fn args(
+        &mut self,
+        plan_node: &PlanNode,
+        args: &[(String, PortValue)],
+        scope: Option<&str>,
+    ) -> Vec<Arg> {
+        let mut out = Vec::with_capacity(args.len());
+        for (index, (name, port_value)) in args.iter().enumerate() {
+            let ty = self.arg_type(plan_node, name);
+            if index == 0
+                && name == "arm"
+                && ty == Some(ParamType::Port(PortType::Arm))
+                && scope.is_some_and(|arm| *port_value == PortValue::Literal(arm.to_owned()))
+            {
+                continue;
+            }
+            out.push(Arg {
+                name: ident(name),
+                value: self.value(port_value, ty),
+                span: Span::default(),
+            });
+        }
+        out
+    }
+
+    fn value(&mut self, port_value: &PortValue, ty: Option<ParamType>) -> Value {
+        let text = match port_value {
+            PortValue::Key(key) => {
+                let plain = !key.is_empty()
+                    && key.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
+                return value(ValueKind::Key {
+                    name: key.clone(),
+                    quoted: !plain,
+                });
+            }
+            PortValue::Literal(text) => text,
+        };
+        let string = || value(ValueKind::Str(text.clone()));
+        match ty {
+            Some(ParamType::Port(PortType::Object)) => {
+                if !self.objects.contains(text) && !text.is_empty() {
+                    self.objects.push(text.clone());
+                }
+                if is_ident(text) {
+                    value(ValueKind::Ident(text.clone()))
+                } else {
+                    string()
+                }
+            }
+            Some(ParamType::Port(PortType::Arm | PortType::Pattern)) | None => {
+                if is_ident(text) {
+                    value(ValueKind::Ident(text.clone()))
+                } else {
+                    string()
+                }
+            }
+            Some(ParamType::Port(kind @ (PortType::Metres | PortType::Newtons))) => {
+                if is_number(text) {
+                    let unit = if kind == PortType::Metres { "m" } else { "N" };
+                    value(ValueKind::Quantity {
+                        number: number(text.clone()),
+                        unit: Some(ident(unit)),
+                    })
+                } else {
+                    string()
+                }
+            }
+            Some(ParamType::Port(PortType::Pose)) => match crate::pose::readable(text) {
+                Some(literal) => value(ValueKind::Pose(literal)),
+                None => string(),
+            },
+            Some(ParamType::Key) => string(),
+        }
+    }
+}
