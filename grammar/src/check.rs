@@ -62,7 +62,14 @@ impl Checked {
 /// Parses and checks the program `text` (named `name` in diagnostics), reading its imports
 /// through `loader`, and lowers it; or every problem found, as diagnostics.
 pub fn check(name: &str, text: &str, loader: &mut dyn Loader) -> Result<Checked, Report> {
-    check_with_prelude(name, text, loader, Some(Library::prelude()))
+    check_with_prelude(name, text, loader, Some(Library::prelude()), true)
+}
+
+/// Like [`check`] without the checks of the plan as it runs (keys, arms at once, grasps,
+/// unique names): names and types only. For plans that are not meant to run as they are: a
+/// fragment, a tree edited in parts, a generated test plan.
+pub fn lower(name: &str, text: &str, loader: &mut dyn Loader) -> Result<Checked, Report> {
+    check_with_prelude(name, text, loader, Some(Library::prelude()), false)
 }
 
 struct Source {
@@ -75,6 +82,7 @@ pub(crate) fn check_with_prelude(
     text: &str,
     loader: &mut dyn Loader,
     prelude: Option<&Library>,
+    run_checks: bool,
 ) -> Result<Checked, Report> {
     let mut report = Report::default();
     if prelude.is_some() {
@@ -277,6 +285,14 @@ pub(crate) fn check_with_prelude(
     }
     let mut plan = Plan { trees: expanded };
     plan.name_leaves();
+    if !run_checks {
+        return Ok(Checked {
+            plan,
+            plan_with_calls: Plan { trees: with_calls },
+            library,
+            report,
+        });
+    }
     let mut flow = Flow {
         plan: &plan,
         spans: &spans,

@@ -35,7 +35,7 @@ mod report;
 mod types;
 mod xml;
 
-pub use check::{Checked, check};
+pub use check::{Checked, check, lower};
 pub use lower::{ExpandError, Library};
 pub use print::{print, print_with, to_ast};
 pub use report::{FileId, Loaded, Loader, NoImports, Report};

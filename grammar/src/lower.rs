@@ -64,6 +64,7 @@ impl Library {
                 duet_stdlib::prelude::PRELUDE,
                 &mut crate::NoImports,
                 None,
+                false,
             )
             .map(|checked| checked.library)
             .unwrap_or_default()
