@@ -50,6 +50,7 @@ fn analysis(c: &mut Criterion) {
     group.bench_function("lower_validate_emit_bt_10min_120hz_22_entities", |b| {
         b.iter(|| {
             let plan = duet_passes::lower_plan(black_box(&coordination), &scene, &sampled);
+            let plan = duet_dsl::expand(plan).expect("the prelude expands");
             let plan = duet_backends::validate(plan).expect("the benchmark's plan is valid");
             duet_backends::btcpp::emit(&plan)
         })

@@ -4,14 +4,18 @@
 //! - **one arm**: a sequence of the arm's actions;
 //! - **uncoordinated**: a parallel node over one sequence per arm;
 //! - **synchronous**: one sequence: both arms reach and grasp, the object moves on one path
-//!   (`ExecCoordinatedTrajectory`), releases follow;
+//!   (`carry`), releases follow;
 //! - **sequential**: a parallel node over the dominant arm's sequence and the reference arm
-//!   holding on (`KeepGrasp`) until the dominant object is at the reference (`ObjectAt`), in a
-//!   `RetryUntilSuccessful` without limit;
-//! - a move to an object is `DetectObject` then a fallback of `AtPose` (already there) and
-//!   `ExecuteTrajectory`; a move of a held object to its target goes to target × θ_OO × θ_HO.
+//!   holding on (`hold_until`) until the dominant object is at the reference; when the
+//!   reference itself moves, the dominant arm follows it (`track`);
+//! - a move to an object is `reach`; a move of a held object to its target reaches the target
+//!   with the offset θ_OO × θ_HO;
+//! - learned motions are `MotionPattern` leaves.
 //!
-//! Leaves name catalog nodes by ID; the backends check them against the catalog.
+//! The moves are calls of the standard subtrees of the DSL prelude (`stdlib/prelude.duet`),
+//! whose shapes are written there once; `duet_dsl::expand` replaces each call by its body and
+//! names the leaves. Leaves name catalog nodes by ID; the backends check them against the
+//! catalog.
 
 use duet_ir::{
     Action, Arm, Coordination, Mode, Node, Plan, PlanNode, PlanTree, PortValue, Pose, Primitive,
@@ -39,8 +43,6 @@ pub fn node_name(node: Node, scene: &SceneGraphs, sampled: &SampledRecording) ->
 struct Lowering<'a> {
     scene: &'a SceneGraphs,
     sampled: &'a SampledRecording,
-    /// Unique leaf names so far.
-    count: usize,
     /// Blackboard key of each object's pose, by object name.
     keys: Vec<(String, String)>,
     /// The HO θ of each arm's current grasp.
@@ -75,15 +77,11 @@ impl Lowering<'_> {
         key
     }
 
-    fn leaf(&mut self, id: &str, what: &str, ports: Vec<(&str, PortValue)>) -> PlanNode {
-        self.count += 1;
-        let safe: String = what
-            .chars()
-            .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
-            .collect();
+    /// A catalog leaf, unnamed: the DSL's expansion gives every leaf its default name.
+    fn leaf(&self, id: &str, ports: Vec<(&str, PortValue)>) -> PlanNode {
         PlanNode::Leaf {
             id: id.to_owned(),
-            name: format!("{id}_{safe}_{}", self.count),
+            name: String::new(),
             ports: ports
                 .into_iter()
                 .map(|(name, value)| (name.to_owned(), value))
@@ -91,41 +89,35 @@ impl Lowering<'_> {
         }
     }
 
-    /// Detects `target` and brings `arm`'s gripper to target × offset, unless it is there.
-    fn move_to(&mut self, arm: Arm, target: &str, offset: &Pose) -> PlanNode {
-        let key = self.key(target);
-        let arm_text = PortValue::Literal(arm.as_str().to_owned());
-        let detect = self.leaf(
-            "DetectObject",
-            target,
-            vec![
-                ("object", PortValue::Literal(target.to_owned())),
-                ("pose", PortValue::Key(key.clone())),
-            ],
-        );
-        let at = self.leaf(
-            "AtPose",
-            target,
-            vec![
-                ("arm", arm_text.clone()),
-                ("target", PortValue::Key(key.clone())),
-                ("offset", PortValue::Literal(pose_text(offset))),
-            ],
-        );
-        let go = self.leaf(
-            "ExecuteTrajectory",
-            target,
-            vec![
-                ("arm", arm_text),
-                ("target", PortValue::Key(key)),
-                ("offset", PortValue::Literal(pose_text(offset))),
-            ],
-        );
-        PlanNode::Sequence(vec![detect, PlanNode::Fallback(vec![at, go])])
+    /// A call of a standard subtree of the prelude (`stdlib/prelude.duet`).
+    fn call(&self, tree: &str, args: Vec<(&str, PortValue)>) -> PlanNode {
+        PlanNode::Call {
+            tree: tree.to_owned(),
+            args: args
+                .into_iter()
+                .map(|(name, value)| (name.to_owned(), value))
+                .collect(),
+        }
     }
 
-    /// Sequential variant (b): the reference moves, so `arm` follows it — detect it, go to
-    /// its pose × offset — until the held `object` is at it (`relative` in its frame).
+    /// `reach`: detects `target` and brings `arm`'s gripper to target × offset, unless it is
+    /// there.
+    fn move_to(&mut self, arm: Arm, target: &str, offset: &Pose) -> PlanNode {
+        let key = self.key(target);
+        self.call(
+            "reach",
+            vec![
+                ("arm", literal(arm.as_str())),
+                ("object", literal(target)),
+                ("pose", PortValue::Key(key)),
+                ("offset", literal(&pose_text(offset))),
+            ],
+        )
+    }
+
+    /// `track`, sequential variant (b): the reference moves, so `arm` follows it — detect
+    /// it, go to its pose × offset — until the held `object` is at it (`relative` in its
+    /// frame).
     fn track(
         &mut self,
         arm: Arm,
@@ -135,42 +127,22 @@ impl Lowering<'_> {
         relative: &Pose,
     ) -> PlanNode {
         let key = self.key(reference);
-        let detect = self.leaf(
-            "DetectObject",
-            reference,
+        self.call(
+            "track",
             vec![
-                ("object", PortValue::Literal(reference.to_owned())),
-                ("pose", PortValue::Key(key.clone())),
+                ("arm", literal(arm.as_str())),
+                ("reference", literal(reference)),
+                ("pose", PortValue::Key(key)),
+                ("offset", literal(&pose_text(offset))),
+                ("object", literal(object)),
+                ("relative", literal(&pose_text(relative))),
             ],
-        );
-        let go = self.leaf(
-            "ExecuteTrajectory",
-            reference,
-            vec![
-                ("arm", PortValue::Literal(arm.as_str().to_owned())),
-                ("target", PortValue::Key(key)),
-                ("offset", PortValue::Literal(pose_text(offset))),
-            ],
-        );
-        let there = self.leaf(
-            "ObjectAt",
-            object,
-            vec![
-                ("object", PortValue::Literal(object.to_owned())),
-                ("reference", PortValue::Literal(reference.to_owned())),
-                ("relative", PortValue::Literal(pose_text(relative))),
-            ],
-        );
-        PlanNode::Retry {
-            attempts: None,
-            child: Box::new(PlanNode::Sequence(vec![detect, go, there])),
-        }
+        )
     }
 
     fn arm_leaf(&mut self, id: &str, arm: Arm, object: &str) -> PlanNode {
         self.leaf(
             id,
-            object,
             vec![
                 ("arm", PortValue::Literal(arm.as_str().to_owned())),
                 ("object", PortValue::Literal(object.to_owned())),
@@ -210,7 +182,6 @@ impl Lowering<'_> {
                 let reference = target.map_or_else(|| object.clone(), |node| self.name(node));
                 vec![self.leaf(
                     "MotionPattern",
-                    &object,
                     vec![
                         ("arm", PortValue::Literal(arm.as_str().to_owned())),
                         ("object", PortValue::Literal(object.clone())),
@@ -288,32 +259,17 @@ impl Lowering<'_> {
                     let object = self.name(first.object);
                     let target = self.name(first.target.unwrap_or(first.object));
                     let key = self.key(&target);
-                    let detect = self.leaf(
-                        "DetectObject",
-                        &target,
+                    let carry = self.call(
+                        "carry",
                         vec![
-                            ("object", PortValue::Literal(target.clone())),
-                            ("pose", PortValue::Key(key.clone())),
+                            ("arm_a", literal(arm_of(Side::Right).as_str())),
+                            ("arm_b", literal(arm_of(Side::Left).as_str())),
+                            ("object", literal(&object)),
+                            ("target", literal(&target)),
+                            ("pose", PortValue::Key(key)),
+                            ("relative", literal(&pose_text(&first.pose))),
                         ],
                     );
-                    let carry = self.leaf(
-                        "ExecCoordinatedTrajectory",
-                        &object,
-                        vec![
-                            (
-                                "arm_a",
-                                PortValue::Literal(arm_of(Side::Right).as_str().to_owned()),
-                            ),
-                            (
-                                "arm_b",
-                                PortValue::Literal(arm_of(Side::Left).as_str().to_owned()),
-                            ),
-                            ("object", PortValue::Literal(object.clone())),
-                            ("target", PortValue::Key(key)),
-                            ("relative", PortValue::Literal(pose_text(&first.pose))),
-                        ],
-                    );
-                    nodes.push(detect);
                     nodes.push(carry);
                 }
                 for primitive in releases {
@@ -345,20 +301,17 @@ impl Lowering<'_> {
                         p.hand == dominant_side && p.action == Action::Move && p.target.is_some()
                     })
                     .map_or_else(Pose::identity, |p| p.pose);
-                let keep = self.arm_leaf("KeepGrasp", arm_of(reference_side), &reference_name);
-                let there = self.leaf(
-                    "ObjectAt",
-                    &dominant_name,
+                let hold = self.call(
+                    "hold_until",
                     vec![
-                        ("object", PortValue::Literal(dominant_name.clone())),
-                        ("reference", PortValue::Literal(reference_name.clone())),
-                        ("relative", PortValue::Literal(pose_text(&relative))),
+                        ("arm", literal(arm_of(reference_side).as_str())),
+                        ("held", literal(&reference_name)),
+                        ("object", literal(&dominant_name)),
+                        ("reference", literal(&reference_name)),
+                        ("relative", literal(&pose_text(&relative))),
                     ],
                 );
-                reference_nodes.push(PlanNode::Retry {
-                    attempts: None,
-                    child: Box::new(PlanNode::Sequence(vec![keep, there])),
-                });
+                reference_nodes.push(hold);
                 parallel(vec![
                     PlanNode::Sequence(dominant_nodes),
                     PlanNode::Sequence(reference_nodes),
@@ -372,6 +325,10 @@ impl Lowering<'_> {
             }
         }
     }
+}
+
+fn literal(text: &str) -> PortValue {
+    PortValue::Literal(text.to_owned())
 }
 
 /// A parallel node over the non-empty `children` (BehaviorTree.CPP refuses empty control
@@ -399,7 +356,6 @@ pub fn lower_plan(
     let mut lowering = Lowering {
         scene,
         sampled,
-        count: 0,
         keys: Vec::new(),
         grasp: [None, None],
         tracking: None,
