@@ -1,0 +1,516 @@
+//! Simulation of a plan: an interpreter of a [`ValidPlan`] on the runtime's simulator, the
+//! world it runs in, and the replica check against the demonstration.
+//!
+//! ```text
+//!  demonstration ──world──▶ World (robots, objects at their first poses, unities)
+//!  ValidPlan ──────run────▶ Run (status, cause, runtime Summary) ──check_replica──▶ Replica
+//! ```
+//!
+//! - [`world`] is a pure function of the demonstration: every object at its first conditioned
+//!   pose, smoothed over its first half second (as the plan's pose text, so a generated plan seeds exactly the same world), the arms
+//!   where `duet_ir::Robots` puts them (the compiler's default stands them on the table, the
+//!   lowest object's first height), both at the ready pose, and one object per unity.
+//! - [`run`] executes a plan with BehaviorTree.CPP's semantics for nodes that finish in one
+//!   tick: a sequence until a child fails, a fallback until one succeeds, a parallel node's
+//!   branches in order on their arms' own clocks and then both clocks together, retries and
+//!   timeouts as [`crate::support`] defines them (shared with the generated Rust).
+//! - [`check_replica`]: every manipulated object (a member of what a hand–object interaction
+//!   of the scene graphs manipulates) must end within [`POSITION_TOLERANCE_M`] and
+//!   [`ANGLE_TOLERANCE_RAD`] of where the demonstration left it (the position alone where the
+//!   recording has no orientation), with no safety stop and the plan succeeding. The
+//!   demonstration's final pose is smoothed over its last [`FINAL_WINDOW_S`] (median position,
+//!   mean orientation): on markerless recordings even untouched objects jitter by 2 cm and 5°
+//!   between single samples.
+
+use std::collections::BTreeMap;
+
+use duet_ir::{InteractionKind, Node, PlanNode, PortValue, SampledRecording, SceneGraphs};
+use duet_stdlib::runtime::pose::{position_error, rotation_error};
+use duet_stdlib::runtime::{
+    Config, HOME, Object, Pose, Robots, SafetyStop, Status, parse_pose, pose_text,
+};
+use nalgebra::{Quaternion, Translation3, UnitQuaternion, Vector4};
+
+use crate::ValidPlan;
+use crate::support::{Cx, Run, Tick, World};
+
+/// How far an object may end from the demonstration's final position (m).
+pub const POSITION_TOLERANCE_M: f64 = 0.02;
+
+/// How far an object's orientation may end from the demonstration's (rad): 10°.
+pub const ANGLE_TOLERANCE_RAD: f64 = 10.0 * std::f64::consts::PI / 180.0;
+
+/// The demonstration's final pose of an object is smoothed over this last stretch (s).
+pub const FINAL_WINDOW_S: f64 = 0.5;
+
+/// A pose as the plan's text form would carry it (1 µm, 1e-6 of the quaternion).
+fn rounded(pose: &Pose) -> Pose {
+    parse_pose(&pose_text(pose)).unwrap_or(*pose)
+}
+
+/// The world of a demonstration: the arms where `robots` puts them, at the ready pose; every
+/// object (entities of role object with an observation) at its [`first_pose`] (smoothed over
+/// its first half second before a hand touches it), in entity order; every unity of the scene
+/// graphs as one more object named like the plan names it.
+pub fn world(sampled: &SampledRecording, scene: &SceneGraphs, robots: &duet_ir::Robots) -> World {
+    let mut objects = Vec::new();
+    for (index, entity) in sampled.entities.iter().enumerate() {
+        if entity.role != duet_ir::Role::Object {
+            continue;
+        }
+        let Some(first) = first_pose(sampled, scene, duet_ir::EntityId(index as u32)) else {
+            continue;
+        };
+        objects.push((
+            entity.name.clone(),
+            Object {
+                orientation_known: entity.orientation_known,
+                ..Object::at(rounded(&first))
+            },
+        ));
+    }
+    let unities = (0..scene.unities.len())
+        .map(|index| {
+            let node = Node::Unity(duet_ir::UnityId(index as u32));
+            let members = scene.unities[index]
+                .members
+                .iter()
+                .filter_map(|id| sampled.entities.get(id.index()))
+                .map(|entity| entity.name.clone())
+                .collect();
+            (duet_passes::plan::node_name(node, scene, sampled), members)
+        })
+        .collect();
+    World {
+        robots: Robots {
+            bases: robots.bases.map(|base| rounded(&base)),
+            start: [HOME, HOME],
+        },
+        objects,
+        unities,
+    }
+}
+
+/// Runs `plan` in `world` on two simulated arms with `config` (its `dry_run` decides nothing
+/// here: the simulated arms only follow the model).
+pub fn run(plan: &ValidPlan, world: &World, config: Config) -> Run {
+    let mut cx = Cx::simulated(world, config);
+    let trees = &plan.plan().trees;
+    let result = match trees.first() {
+        Some(main) => tree(&mut cx, trees, main),
+        None => Ok(Status::Success),
+    };
+    cx.finish(result)
+}
+
+fn tree(cx: &mut Cx, trees: &[duet_ir::PlanTree], tree: &duet_ir::PlanTree) -> Tick {
+    cx.enter(&tree.id);
+    let status = node(cx, trees, &tree.root)?;
+    cx.leave();
+    Ok(status)
+}
+
+fn node(cx: &mut Cx, trees: &[duet_ir::PlanTree], plan_node: &PlanNode) -> Tick {
+    match plan_node {
+        PlanNode::Sequence(children) => {
+            for child in children {
+                if node(cx, trees, child)? == Status::Failure {
+                    return Ok(Status::Failure);
+                }
+            }
+            Ok(Status::Success)
+        }
+        PlanNode::Fallback(children) => {
+            for child in children {
+                if node(cx, trees, child)? == Status::Success {
+                    return Ok(Status::Success);
+                }
+            }
+            Ok(Status::Failure)
+        }
+        PlanNode::Parallel { success, children } => {
+            cx.parallel_begin();
+            let mut counts = (0, 0);
+            let mut decided = None;
+            for child in children {
+                let branch = node(cx, trees, child)?;
+                decided = cx.parallel_step(&mut counts, branch, *success, children.len());
+                if decided.is_some() {
+                    break;
+                }
+            }
+            cx.parallel_end();
+            Ok(decided.unwrap_or(if counts.0 >= *success {
+                Status::Success
+            } else {
+                Status::Failure
+            }))
+        }
+        PlanNode::Retry { attempts, child } => {
+            let mut guard = cx.retry_begin(*attempts);
+            loop {
+                if node(cx, trees, child)? == Status::Success {
+                    return Ok(Status::Success);
+                }
+                if cx.retry_failed(&mut guard) {
+                    return Ok(Status::Failure);
+                }
+            }
+        }
+        PlanNode::Timeout { msec, child } => {
+            let start = cx.timeout_begin();
+            let status = node(cx, trees, child)?;
+            Ok(cx.timeout_end(start, *msec, status))
+        }
+        PlanNode::SubTree(id) => match trees.iter().find(|tree| tree.id == *id) {
+            Some(called) => tree(cx, trees, called),
+            // `validate` refuses undefined subtrees, so a valid plan has none.
+            None => Ok(Status::Failure),
+        },
+        // `validate` refuses unexpanded calls, so a valid plan has none.
+        PlanNode::Call { .. } => Ok(Status::Failure),
+        PlanNode::Leaf { id, name, ports } => {
+            let texts: BTreeMap<String, String> = ports
+                .iter()
+                .map(|(port, value)| {
+                    let text = match value {
+                        PortValue::Literal(text) => text.clone(),
+                        PortValue::Key(key) => format!("{{{key}}}"),
+                    };
+                    (port.clone(), text)
+                })
+                .collect();
+            cx.leaf(|rt| rt.run_leaf(id, name, &texts))
+        }
+    }
+}
+
+/// One manipulated object: where the simulation left it against the demonstration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ObjectCheck {
+    /// Its name.
+    pub name: String,
+    /// Where the demonstration left it (smoothed over its last [`FINAL_WINDOW_S`]).
+    pub demonstrated: Pose,
+    /// Where the simulation left it (`None`: the simulation had no such object).
+    pub simulated: Option<Pose>,
+    /// Distance between the two (m; infinite without a simulated pose).
+    pub distance_m: f64,
+    /// Angle between the two (rad); `None` where the recording has no orientation.
+    pub angle_rad: Option<f64>,
+    /// Within both tolerances.
+    pub ok: bool,
+}
+
+/// How long the human took.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HumanTime {
+    /// The whole demonstration (s).
+    pub demonstration_s: f64,
+    /// From the first grasp to the last release (the first hand–object interaction's start to
+    /// the last one's end, s), if a hand grasped anything.
+    pub manipulation_s: Option<f64>,
+}
+
+/// The replica check of one simulated plan.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Replica {
+    /// The run.
+    pub run: Run,
+    /// Every manipulated object, in entity order.
+    pub objects: Vec<ObjectCheck>,
+    /// The human's time.
+    pub human: HumanTime,
+    /// Why the replica fails, one line per cause; empty when it succeeds.
+    pub failures: Vec<String>,
+}
+
+impl Replica {
+    /// True when the replica succeeds.
+    pub fn success(&self) -> bool {
+        self.failures.is_empty()
+    }
+}
+
+/// The entities a hand manipulates at some time (members of unities included), in entity
+/// order.
+pub fn manipulated(scene: &SceneGraphs) -> Vec<duet_ir::EntityId> {
+    let mut ids = Vec::new();
+    for interaction in &scene.interactions {
+        let InteractionKind::HandObject { object, .. } = interaction.kind else {
+            continue;
+        };
+        match object {
+            Node::Object(id) => ids.push(id),
+            Node::Unity(unity) => {
+                if let Some(unity) = scene.unities.get(unity.0 as usize) {
+                    ids.extend(unity.members.iter().copied());
+                }
+            }
+            Node::Hand(_) => {}
+        }
+    }
+    ids.sort_unstable();
+    ids.dedup();
+    ids
+}
+
+/// Where the demonstration leaves an entity: over the observed frames of its last
+/// [`FINAL_WINDOW_S`] (or its last observed frame when none is in that window), the median of
+/// each coordinate and the mean orientation (quaternions turned to the last one's hemisphere,
+/// averaged, normalised).
+pub fn final_pose(sampled: &SampledRecording, entity: duet_ir::EntityId) -> Option<Pose> {
+    let track = sampled.tracks.get(entity.index())?;
+    let frames = sampled.clock.frames.min(track.poses.len());
+    let last = (0..frames).rev().find(|&k| track.pose(k).is_some())?;
+    let from = frames.saturating_sub(window_frames(sampled)).min(last);
+    smoothed(track, from..frames)
+}
+
+/// Where the demonstration has an entity at its start, smoothed like [`final_pose`]: over the
+/// observed frames of its first [`FINAL_WINDOW_S`], but never into the first hand–object
+/// interaction that manipulates it.
+pub fn first_pose(
+    sampled: &SampledRecording,
+    scene: &SceneGraphs,
+    entity: duet_ir::EntityId,
+) -> Option<Pose> {
+    let track = sampled.tracks.get(entity.index())?;
+    let frames = sampled.clock.frames.min(track.poses.len());
+    let first = (0..frames).find(|&k| track.pose(k).is_some())?;
+    let touched = scene
+        .interactions
+        .iter()
+        .filter(|interaction| match interaction.kind {
+            InteractionKind::HandObject { object, .. } => match object {
+                Node::Object(id) => id == entity,
+                Node::Unity(unity) => scene
+                    .unities
+                    .get(unity.0 as usize)
+                    .is_some_and(|unity| unity.members.contains(&entity)),
+                Node::Hand(_) => false,
+            },
+            InteractionKind::ObjectObject { .. } => false,
+        })
+        .map(|interaction| interaction.start)
+        .min()
+        .unwrap_or(frames);
+    let to = (first + window_frames(sampled))
+        .min(touched)
+        .min(frames)
+        .max(first + 1);
+    smoothed(track, first..to)
+}
+
+fn window_frames(sampled: &SampledRecording) -> usize {
+    let frames = (FINAL_WINDOW_S * sampled.clock.rate_hz).round();
+    if frames.is_finite() && frames >= 1.0 {
+        frames as usize
+    } else {
+        1
+    }
+}
+
+/// The median position and mean orientation of a track's observed poses over `frames`.
+fn smoothed(track: &duet_ir::SampledTrack, frames: std::ops::Range<usize>) -> Option<Pose> {
+    let poses: Vec<&Pose> = frames.filter_map(|k| track.pose(k)).collect();
+    let median = |axis: usize| {
+        let mut values: Vec<f64> = poses
+            .iter()
+            .map(|pose| pose.translation.vector[axis])
+            .collect();
+        values.sort_by(f64::total_cmp);
+        let n = values.len();
+        if n % 2 == 1 {
+            values[n / 2]
+        } else {
+            (values[n / 2 - 1] + values[n / 2]) / 2.0
+        }
+    };
+    let reference = poses.last()?.rotation.quaternion().coords;
+    let mut sum = Vector4::zeros();
+    for pose in &poses {
+        let q = pose.rotation.quaternion().coords;
+        sum += if q.dot(&reference) < 0.0 { -q } else { q };
+    }
+    let rotation = if sum.norm() > 1e-9 {
+        UnitQuaternion::from_quaternion(Quaternion::from(sum))
+    } else {
+        poses.last()?.rotation
+    };
+    Some(Pose::from_parts(
+        Translation3::new(median(0), median(1), median(2)),
+        rotation,
+    ))
+}
+
+/// Checks a run against the demonstration it was compiled from.
+pub fn check_replica(run: Run, sampled: &SampledRecording, scene: &SceneGraphs) -> Replica {
+    let mut failures = Vec::new();
+    match &run.result {
+        Ok(Status::Success) => {}
+        Ok(Status::Failure) => failures.push(match &run.cause {
+            Some(cause) => format!(
+                "the plan failed at node '{}' in subtree '{}': {}",
+                cause.node.escape_debug(),
+                cause.tree.escape_debug(),
+                cause.why
+            ),
+            None => "the plan failed".to_owned(),
+        }),
+        Err(stop) => failures.push(stop.to_string()),
+    }
+    let mut objects = Vec::new();
+    for id in manipulated(scene) {
+        let Some(entity) = sampled.entities.get(id.index()) else {
+            continue;
+        };
+        let Some(demonstrated) = final_pose(sampled, id) else {
+            continue;
+        };
+        let simulated = run.summary.objects.get(&entity.name).copied();
+        let distance_m =
+            simulated.map_or(f64::INFINITY, |pose| position_error(&pose, &demonstrated));
+        let angle_rad = entity
+            .orientation_known
+            .then(|| simulated.map_or(std::f64::consts::PI, |p| rotation_error(&p, &demonstrated)));
+        let ok = distance_m <= POSITION_TOLERANCE_M
+            && angle_rad.is_none_or(|angle| angle <= ANGLE_TOLERANCE_RAD);
+        if !ok {
+            failures.push(match simulated {
+                None => format!(
+                    "'{}' is not in the simulated world",
+                    entity.name.escape_debug()
+                ),
+                Some(_) => format!(
+                    "'{}' ended {:.3} m{} from where the demonstration left it (tolerance {POSITION_TOLERANCE_M} m and {:.0}°)",
+                    entity.name.escape_debug(),
+                    distance_m,
+                    angle_rad.map_or(String::new(), |a| format!(" and {:.1}°", a.to_degrees())),
+                    ANGLE_TOLERANCE_RAD.to_degrees()
+                ),
+            });
+        }
+        objects.push(ObjectCheck {
+            name: entity.name.clone(),
+            demonstrated,
+            simulated,
+            distance_m,
+            angle_rad,
+            ok,
+        });
+    }
+    let hand_object = scene
+        .interactions
+        .iter()
+        .filter(|i| matches!(i.kind, InteractionKind::HandObject { .. }));
+    let first = hand_object.clone().map(|i| i.start).min();
+    let last = hand_object.map(|i| i.end).max();
+    let human = HumanTime {
+        demonstration_s: sampled.duration_s(),
+        manipulation_s: first
+            .zip(last)
+            .map(|(first, last)| sampled.clock.time(last.saturating_sub(first))),
+    };
+    Replica {
+        run,
+        objects,
+        human,
+        failures,
+    }
+}
+
+/// Compiles nothing: runs an already valid `plan` of the demonstration `sampled` in the world
+/// seeded from it and checks the replica.
+pub fn simulate_demonstration(
+    plan: &ValidPlan,
+    sampled: &SampledRecording,
+    scene: &SceneGraphs,
+    robots: &duet_ir::Robots,
+    config: Config,
+) -> Replica {
+    let world = world(sampled, scene, robots);
+    check_replica(run(plan, &world, config), sampled, scene)
+}
+
+/// The replica as text: per object the final pose against the demonstration's, the robots'
+/// time against the human's, the stop or the failure, and the verdict.
+pub fn replica_text(replica: &Replica) -> String {
+    use std::fmt::Write as _;
+    let mut text = String::new();
+    let _ = writeln!(
+        text,
+        "{:<24} {:>10} {:>9}  verdict",
+        "object", "distance", "angle"
+    );
+    for object in &replica.objects {
+        let name = format!("{:?}", object.name);
+        let distance = if object.distance_m.is_finite() {
+            format!("{:.4} m", object.distance_m)
+        } else {
+            "missing".to_owned()
+        };
+        let angle = object.angle_rad.map_or_else(
+            || "(none)".to_owned(),
+            |a| format!("{:.2}°", a.to_degrees()),
+        );
+        let _ = writeln!(
+            text,
+            "{name:<24} {distance:>10} {angle:>9}  {}",
+            if object.ok { "ok" } else { "off" }
+        );
+    }
+    let summary = &replica.run.summary;
+    let human = replica.human;
+    let _ = write!(
+        text,
+        "robot time {:.2} s (arm_x {:.2} s, arm_y {:.2} s); the human took ",
+        summary.robot_time_s, summary.arm_time_s[0], summary.arm_time_s[1]
+    );
+    let _ = match human.manipulation_s {
+        Some(active) => writeln!(
+            text,
+            "{active:.2} s from the first grasp to the last release ({:.2} s of demonstration); ratio {:.2}",
+            human.demonstration_s,
+            if active > 0.0 {
+                summary.robot_time_s / active
+            } else {
+                0.0
+            }
+        ),
+        None => writeln!(text, "{:.2} s of demonstration", human.demonstration_s),
+    };
+    if let Some(closest) = summary.closest_arms_m {
+        let _ = writeln!(text, "closest the arms came: {closest:.3} m");
+    }
+    let _ = writeln!(
+        text,
+        "nodes run: {}, safety stop: {}",
+        summary.log.len(),
+        stop_text(replica.run.result.as_ref().err())
+    );
+    if replica.success() {
+        let _ = writeln!(text, "replica succeeded");
+    } else {
+        for failure in &replica.failures {
+            let line: String = failure
+                .chars()
+                .map(|c| if c.is_control() { ' ' } else { c })
+                .collect();
+            let _ = writeln!(text, "replica failed: {line}");
+        }
+    }
+    text
+}
+
+fn stop_text(stop: Option<&SafetyStop>) -> String {
+    match stop {
+        None => "none".to_owned(),
+        Some(stop) => format!(
+            "node '{}', {}, {}",
+            stop.node.escape_debug(),
+            stop.arm.map_or("no arm", |arm| arm.as_str()),
+            stop.reason
+        ),
+    }
+}

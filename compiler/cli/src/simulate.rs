@@ -1,0 +1,208 @@
+//! `duet simulate`: compiles a demonstration, runs its plan on two simulated Pandas in the world
+//! seeded from the demonstration, and checks the replica (every manipulated object within 2 cm
+//! and 10° of where the demonstration left it, no safety stop). Also `duet compile --emit
+//! rust`, which writes the same plan and world as a Cargo project.
+//!
+//! The simulation takes a plan and a demonstration to seed the world from
+//! ([`simulate_plan`]): today the plan is the demonstration's own; a DSL plan or a
+//! BehaviorTree.CPP document plugs in beside it with the recording given by `--demo`.
+
+use std::path::{Path, PathBuf};
+
+use duet_backends::ValidPlan;
+use duet_backends::rust::{RustOptions, StdlibDependency};
+use duet_backends::simulate::{Replica, replica_text, simulate_demonstration};
+use duet_frontend::{Place, ReadError};
+use duet_ir::{SampledRecording, SceneGraphs};
+use duet_passes::{default_robots, detect_interactions, plan_actions};
+use duet_stdlib::runtime::Config;
+
+use crate::RecordingArgs;
+use crate::load::load;
+
+/// A demonstration, what the analysis made of it, and where the robots stand.
+pub struct Demonstration {
+    /// The recording's name as given.
+    pub source: String,
+    /// The conditioned recording.
+    pub sampled: SampledRecording,
+    /// Its scene graphs.
+    pub scene: SceneGraphs,
+    /// The two arms (the manifest's `[robots]`, else side by side on the table).
+    pub robots: duet_ir::Robots,
+}
+
+/// Reads, analyses and compiles a demonstration into its plan.
+pub fn compile_demonstration(
+    args: &RecordingArgs,
+) -> Result<(Demonstration, ValidPlan), ReadError> {
+    let loaded = load(args)?;
+    let source = args.path.display().to_string();
+    let scene = detect_interactions(&loaded.sampled, &loaded.analysis);
+    if let Err(error) = duet_ir::validate_scene(&scene, &loaded.sampled) {
+        return Err(ReadError::new(
+            &source,
+            Place::File,
+            format!("internal error: {error}"),
+        ));
+    }
+    let robots = loaded
+        .robots
+        .unwrap_or_else(|| default_robots(&loaded.sampled));
+    let (coordination, warnings) = plan_actions(&loaded.sampled, &scene, &loaded.plan, &robots);
+    for warning in warnings {
+        eprintln!("warning: {}", warning.message);
+    }
+    if coordination.primitives.is_empty() {
+        return Err(ReadError::new(
+            &source,
+            Place::File,
+            "no hand grasps anything in the demonstration, so it yields no plan",
+        )
+        .expected(
+            "a recording in which a hand manipulates an object (see `duet compile --emit scene`)",
+        ));
+    }
+    let plan = crate::compile::demo_plan(&source, &coordination, &scene, &loaded.sampled)?;
+    Ok((
+        Demonstration {
+            source,
+            sampled: loaded.sampled,
+            scene,
+            robots,
+        },
+        plan,
+    ))
+}
+
+/// Runs `plan` in the world of `demonstration` and checks the replica against it.
+pub fn simulate_plan(plan: &ValidPlan, demonstration: &Demonstration) -> Replica {
+    simulate_demonstration(
+        plan,
+        &demonstration.sampled,
+        &demonstration.scene,
+        &demonstration.robots,
+        Config::default(),
+    )
+}
+
+/// Runs `duet simulate`: prints the replica; an error (exit status 1) when it fails.
+pub fn run(args: &RecordingArgs) -> Result<(), ReadError> {
+    let (demonstration, plan) = compile_demonstration(args)?;
+    let replica = simulate_plan(&plan, &demonstration);
+    let text = format!(
+        "{}: the plan simulated on two Pandas\n{}",
+        demonstration.source,
+        replica_text(&replica)
+    );
+    {
+        use std::io::Write as _;
+        // A closed pipe is not an error of the simulation.
+        let _ = std::io::stdout().write_all(text.as_bytes());
+    }
+    match replica.failures.as_slice() {
+        [] => Ok(()),
+        [first, rest @ ..] => Err(ReadError::new(
+            &demonstration.source,
+            Place::File,
+            format!(
+                "the replica failed: {first}{}",
+                if rest.is_empty() {
+                    String::new()
+                } else {
+                    format!(" (and {} more causes above)", rest.len())
+                }
+            ),
+        )),
+    }
+}
+
+/// Runs `duet compile --emit rust -o DIR`: writes the plan and its world as a Cargo project.
+/// `stdlib` is the path of `duet-stdlib` the project depends on, written as given (default:
+/// the `stdlib` folder this `duet` was built from, relative to DIR when it can be).
+pub fn emit_rust(
+    args: &RecordingArgs,
+    output: Option<&Path>,
+    stdlib: Option<&str>,
+) -> Result<(), ReadError> {
+    let source = args.path.display().to_string();
+    let Some(dir) = output else {
+        return Err(ReadError::new(
+            &source,
+            Place::File,
+            "--emit rust writes a Cargo project: give its folder with -o DIR",
+        ));
+    };
+    let (demonstration, plan) = compile_demonstration(args)?;
+    let write_error = |path: &Path, error: std::io::Error| {
+        ReadError::new(
+            path.display().to_string(),
+            Place::File,
+            format!("cannot write: {error}"),
+        )
+    };
+    std::fs::create_dir_all(dir.join("src")).map_err(|error| write_error(dir, error))?;
+    let stdlib = match stdlib {
+        Some(path) => path.to_owned(),
+        None => default_stdlib(dir),
+    };
+    let name = args
+        .path
+        .file_stem()
+        .map(|stem| stem.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let world = duet_backends::simulate::world(
+        &demonstration.sampled,
+        &demonstration.scene,
+        &demonstration.robots,
+    );
+    let project = duet_backends::rust::emit(
+        &plan,
+        &world,
+        &RustOptions {
+            name: name.split('.').next().unwrap_or_default().to_owned(),
+            source: source.clone(),
+            stdlib: StdlibDependency::Path(stdlib),
+        },
+    );
+    for (path, text) in &project.files {
+        let path = dir.join(path);
+        std::fs::write(&path, text).map_err(|error| write_error(&path, error))?;
+    }
+    eprintln!(
+        "{source}: a Rust project of {} trees written to {} (run it with `cargo run --manifest-path {}`)",
+        plan.plan().trees.len(),
+        dir.display(),
+        dir.join("Cargo.toml").display()
+    );
+    Ok(())
+}
+
+/// The `stdlib` folder this program was built from, relative to `dir` when both resolve.
+fn default_stdlib(dir: &Path) -> String {
+    let stdlib = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../stdlib"));
+    let stdlib = stdlib.canonicalize().unwrap_or(stdlib);
+    match dir.canonicalize() {
+        Ok(dir) => relative(&dir, &stdlib).unwrap_or_else(|| stdlib.display().to_string()),
+        Err(_) => stdlib.display().to_string(),
+    }
+}
+
+/// `to` as a path relative to the folder `from` (both absolute), with `/` separators.
+fn relative(from: &Path, to: &Path) -> Option<String> {
+    let from: Vec<_> = from.components().collect();
+    let to: Vec<_> = to.components().collect();
+    let common = from.iter().zip(&to).take_while(|(a, b)| a == b).count();
+    if common == 0 {
+        return None;
+    }
+    let mut parts: Vec<String> = vec!["..".to_owned(); from.len() - common];
+    for component in &to[common..] {
+        parts.push(component.as_os_str().to_str()?.to_owned());
+    }
+    Some(if parts.is_empty() {
+        ".".to_owned()
+    } else {
+        parts.join("/")
+    })
+}
