@@ -143,8 +143,11 @@ pub(crate) fn check_with_prelude(
     for source in &sources {
         for item in &source.ast.items {
             if let Item::Objects(declared) = item {
-                let entry = objects.get_or_insert_with(|| (BTreeSet::new(), source.file, declared.span));
-                entry.0.extend(declared.names.iter().map(|word| word.text.clone()));
+                let entry =
+                    objects.get_or_insert_with(|| (BTreeSet::new(), source.file, declared.span));
+                entry
+                    .0
+                    .extend(declared.names.iter().map(|word| word.text.clone()));
             }
         }
     }
@@ -231,7 +234,10 @@ pub(crate) fn check_with_prelude(
             }
         }
     }
-    let tree_names: BTreeSet<String> = trees.iter().map(|(_, tree)| tree.name.text.clone()).collect();
+    let tree_names: BTreeSet<String> = trees
+        .iter()
+        .map(|(_, tree)| tree.name.text.clone())
+        .collect();
 
     // Definitions that call themselves, directly or not.
     for (file, def) in &user_defs {
@@ -248,7 +254,11 @@ pub(crate) fn check_with_prelude(
 
     // Each definition's body, on its own, with its parameters' types.
     let mut lowerer = Lowerer::new(&library, tree_names.clone(), objects.clone(), false);
-    for def in library.defs.iter().skip(prelude.map_or(0, |p| p.defs.len())) {
+    for def in library
+        .defs
+        .iter()
+        .skip(prelude.map_or(0, |p| p.defs.len()))
+    {
         let mut ctx = Ctx::top(def.file);
         ctx.params = Some(&def.params);
         let _ = lowerer.body(&def.body, &ctx);
@@ -359,7 +369,9 @@ fn cycle(start: &str, library: &Library) -> Option<Vec<String>> {
     let mut stack: Vec<(String, Vec<String>)> = vec![(start.to_owned(), vec![start.to_owned()])];
     let mut seen: BTreeSet<String> = BTreeSet::new();
     while let Some((name, path)) = stack.pop() {
-        let Some(def) = library.def(&name) else { continue };
+        let Some(def) = library.def(&name) else {
+            continue;
+        };
         let mut called = Vec::new();
         calls_in(&def.body, &mut called);
         for callee in called {
@@ -487,17 +499,15 @@ impl Flow<'_> {
                     added.extend(self.holding.difference(&start).cloned());
                     removed.extend(start.difference(&self.holding).cloned());
                 }
-                self.holding = start
-                    .difference(&removed)
-                    .cloned()
-                    .chain(added)
-                    .collect();
+                self.holding = start.difference(&removed).cloned().chain(added).collect();
             }
             PlanNode::Retry { child, .. } | PlanNode::Timeout { child, .. } => {
                 self.walk(tree, child, cursor);
             }
             PlanNode::SubTree(id) => {
-                let Some(index) = self.tree_index(id) else { return };
+                let Some(index) = self.tree_index(id) else {
+                    return;
+                };
                 if self.stack.contains(&index) {
                     self.diagnostics.push(error(
                         file,
@@ -546,7 +556,9 @@ impl Flow<'_> {
                 self.arms(tree, child, cursor, out, stack);
             }
             PlanNode::SubTree(id) => {
-                let Some(index) = self.tree_index(id) else { return };
+                let Some(index) = self.tree_index(id) else {
+                    return;
+                };
                 if stack.contains(&index) {
                     return;
                 }

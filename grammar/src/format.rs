@@ -232,7 +232,9 @@ impl Printer<'_> {
                 }
             }
             self.last_end = span.end;
-            let limit = children.get(index + 1).map_or(close, |next| next.span().start);
+            let limit = children
+                .get(index + 1)
+                .map_or(close, |next| next.span().start);
             self.trailing(span.end, limit);
             self.out.push('\n');
         }
@@ -255,7 +257,8 @@ impl Printer<'_> {
             NodeKind::Parallel { success, body } => {
                 match success {
                     Some(count) => {
-                        self.out.push_str(&format!("parallel(success: {}) ", count.text));
+                        self.out
+                            .push_str(&format!("parallel(success: {}) ", count.text));
                     }
                     None => self.out.push_str("parallel "),
                 }
@@ -322,10 +325,9 @@ impl Printer<'_> {
             .unwrap_or_default();
         let one_line = format!("{}({}){label}", call.name.text, args.join(", "));
         let close = call.parens.end.saturating_sub(1);
-        let commented = self
-            .comments
-            .get(self.next)
-            .is_some_and(|comment| comment.span.start < close && comment.span.end > call.parens.start);
+        let commented = self.comments.get(self.next).is_some_and(|comment| {
+            comment.span.start < close && comment.span.end > call.parens.start
+        });
         if !commented && indent * 4 + one_line.chars().count() <= WIDTH || call.args.is_empty() {
             self.out.push_str(&one_line);
             return;
@@ -342,7 +344,10 @@ impl Printer<'_> {
             self.out.push_str(text);
             self.out.push(',');
             self.last_end = written.span.end;
-            let limit = call.args.get(index + 1).map_or(close, |next| next.span.start);
+            let limit = call
+                .args
+                .get(index + 1)
+                .map_or(close, |next| next.span.start);
             self.trailing(written.span.end, limit);
             self.out.push('\n');
         }

@@ -260,7 +260,11 @@ impl<'l> Lowerer<'l> {
                 "BehaviorTree.CPP refuses a control node without children: add a node, or remove the block",
             );
         }
-        block.nodes.iter().map(|node| self.node(node, ctx)).collect()
+        block
+            .nodes
+            .iter()
+            .map(|node| self.node(node, ctx))
+            .collect()
     }
 
     /// The child of a decorator: a block of one node is that node, of several a sequence.
@@ -345,8 +349,9 @@ impl<'l> Lowerer<'l> {
             }
             NodeKind::Retry { attempts, body } => {
                 self.record(ctx, node.span);
-                let attempts = attempts.as_ref().map(|number| {
-                    match number.text.parse::<u32>() {
+                let attempts = attempts
+                    .as_ref()
+                    .map(|number| match number.text.parse::<u32>() {
                         Ok(n) if n > 0 => n,
                         _ => {
                             self.err(
@@ -358,8 +363,7 @@ impl<'l> Lowerer<'l> {
                             );
                             1
                         }
-                    }
-                });
+                    });
                 let child = Box::new(self.decorated(body, ctx));
                 PlanNode::Retry { attempts, child }
             }
@@ -462,8 +466,7 @@ impl<'l> Lowerer<'l> {
                 let children = branches
                     .iter()
                     .map(|branch| {
-                        let inner =
-                            self.scoped(ctx, &branch.arm, true, branch.arm.span, "branch");
+                        let inner = self.scoped(ctx, &branch.arm, true, branch.arm.span, "branch");
                         self.record(ctx, branch.span);
                         PlanNode::Sequence(self.block(&branch.body, &inner))
                     })
@@ -645,7 +648,9 @@ impl<'l> Lowerer<'l> {
                 if expected_key =>
             {
                 let message = match expect {
-                    Expect::Port { .. } => "an output port is written to the blackboard: it takes a key",
+                    Expect::Port { .. } => {
+                        "an output port is written to the blackboard: it takes a key"
+                    }
                     Expect::Param(_) => "a Key parameter takes a blackboard key",
                 };
                 self.err(
@@ -1087,8 +1092,7 @@ impl<'l> Lowerer<'l> {
         let mut args: Vec<(String, PortValue)> = Vec::with_capacity(call.args.len() + 1);
         let mut arms = Vec::new();
         for arg in &call.args {
-            let Some((_, ty)) = def.params.iter().find(|(param, _)| *param == arg.name.text)
-            else {
+            let Some((_, ty)) = def.params.iter().find(|(param, _)| *param == arg.name.text) else {
                 let names: Vec<&str> = def.params.iter().map(|(p, _)| p.as_str()).collect();
                 let hint = suggest(&arg.name.text, names.iter().copied()).map_or_else(
                     || format!("the parameters of {} are {}", def.name, names.join(", ")),
@@ -1173,7 +1177,11 @@ impl<'l> Lowerer<'l> {
     }
 
     /// Expands the calls of an IR node (for [`Library::expand`]).
-    fn expand_ir(&mut self, node: PlanNode, stack: &mut Vec<String>) -> Result<PlanNode, ExpandError> {
+    fn expand_ir(
+        &mut self,
+        node: PlanNode,
+        stack: &mut Vec<String>,
+    ) -> Result<PlanNode, ExpandError> {
         Ok(match node {
             PlanNode::Sequence(children) => PlanNode::Sequence(self.expand_all(children, stack)?),
             PlanNode::Fallback(children) => PlanNode::Fallback(self.expand_all(children, stack)?),

@@ -50,10 +50,7 @@ pub fn parse_file(text: &str, file: FileId) -> Result<File, Box<Diagnostic<FileI
         };
         items.push(item);
     }
-    Ok(File {
-        items,
-        comments,
-    })
+    Ok(File { items, comments })
 }
 
 /// Finds the comments, and refuses brackets nested deeper than [`MAX_NESTING`].
@@ -87,9 +84,7 @@ fn scan(text: &str, file: FileId) -> Result<Vec<Comment>, Box<Diagnostic<FileId>
                 if depth > MAX_NESTING {
                     return Err(Box::new(
                         Diagnostic::error()
-                            .with_message(format!(
-                                "brackets nest more than {MAX_NESTING} deep"
-                            ))
+                            .with_message(format!("brackets nest more than {MAX_NESTING} deep"))
                             .with_labels(vec![
                                 Label::primary(file, i..i + 1).with_message("too deep here"),
                             ])
@@ -196,7 +191,12 @@ fn syntax_error(
             for token in attempts.expected_tokens() {
                 let token = token.to_string();
                 // Character ranges and built-in rules say nothing to a reader.
-                if token == "BUILTIN_RULE" || (token.contains("..") && token.chars().count() == 4) {
+                if token == "BUILTIN_RULE"
+                    || token.trim().is_empty()
+                    || token == "//"
+                    || token == "_"
+                    || (token.contains("..") && token.chars().count() == 4)
+                {
                     continue;
                 }
                 let text = format!("`{token}`");
@@ -228,9 +228,9 @@ fn syntax_error(
         0 => "this is not valid Duet".to_owned(),
         1 => format!("expected {}", expected[0]),
         _ => {
-            let (last, rest) = expected.split_last().map_or((String::new(), &[][..]), |(l, r)| {
-                (l.clone(), r)
-            });
+            let (last, rest) = expected
+                .split_last()
+                .map_or((String::new(), &[][..]), |(l, r)| (l.clone(), r));
             format!("expected {} or {last}", rest.join(", "))
         }
     };
@@ -266,9 +266,29 @@ struct Convert<'t> {
 
 type Converted<T> = Result<T, Box<Diagnostic<FileId>>>;
 
-fn span(pair: &Pair<'_, Rule>) -> Span {
-    let span = pair.as_span();
-    Span::new(span.start(), span.end())
+/// Whether `gap` holds only whitespace and comments.
+fn blank(gap: &str) -> bool {
+    let mut rest = gap;
+    loop {
+        rest = rest.trim_start();
+        if rest.is_empty() {
+            return true;
+        }
+        match rest.strip_prefix("//") {
+            Some(comment) => rest = comment.find('\n').map_or("", |at| &comment[at..]),
+            None => return false,
+        }
+    }
+}
+
+/// Where a pair really ends: pest counts the whitespace (and comments) skipped before an
+/// optional part that is absent, so a rule that ends in one ends where its last part does.
+fn end_of(pair: &Pair<'_, Rule>, text: &str) -> usize {
+    let end = pair.as_span().end();
+    match pair.clone().into_inner().last() {
+        Some(last) if text.get(last.as_span().end()..end).is_some_and(blank) => end_of(&last, text),
+        Some(_) | None => end,
+    }
 }
 
 /// The inner pairs that carry meaning (keywords dropped).
@@ -304,6 +324,10 @@ fn parts<'i>(pair: Pair<'i, Rule>) -> Vec<Pair<'i, Rule>> {
 }
 
 impl Convert<'_> {
+    fn span(&self, pair: &Pair<'_, Rule>) -> Span {
+        Span::new(pair.as_span().start(), end_of(pair, self.text))
+    }
+
     fn internal(&self, at: Span, what: &str) -> Box<Diagnostic<FileId>> {
         Box::new(
             Diagnostic::error()
@@ -334,23 +358,20 @@ impl Convert<'_> {
     fn ident(&self, pair: Pair<'_, Rule>) -> Ident {
         Ident {
             text: pair.as_str().to_owned(),
-            span: span(&pair),
+            span: self.span(&pair),
         }
     }
 
     fn number(&self, pair: Pair<'_, Rule>) -> Number {
         Number {
             text: pair.as_str().to_owned(),
-            span: span(&pair),
+            span: self.span(&pair),
         }
     }
 
     fn string(&self, pair: Pair<'_, Rule>) -> Converted<String> {
-        let at = span(&pair);
-        let raw = pair
-            .into_inner()
-            .next()
-            .map_or("", |inner| inner.as_str());
+        let at = self.span(&pair);
+        let raw = pair.into_inner().next().map_or("", |inner| inner.as_str());
         unescape(raw).ok_or_else(|| {
             Box::new(
                 Diagnostic::error()
@@ -364,7 +385,7 @@ impl Convert<'_> {
     }
 
     fn word(&self, pair: Pair<'_, Rule>) -> Converted<Word> {
-        let at = span(&pair);
+        let at = self.span(&pair);
         let inner = pair
             .into_inner()
             .next()
@@ -384,10 +405,10 @@ impl Convert<'_> {
     }
 
     fn import(&self, pair: Pair<'_, Rule>) -> Converted<Import> {
-        let at = span(&pair);
+        let at = self.span(&pair);
         let mut parts = parts(pair).into_iter();
         let path = self.take(&mut parts, at, "import without a path")?;
-        let path_span = span(&path);
+        let path_span = self.span(&path);
         Ok(Import {
             path: Word {
                 text: self.string(path)?,
@@ -399,7 +420,7 @@ impl Convert<'_> {
     }
 
     fn objects(&self, pair: Pair<'_, Rule>) -> Converted<Objects> {
-        let at = span(&pair);
+        let at = self.span(&pair);
         let names = parts(pair)
             .into_iter()
             .map(|word| self.word(word))
@@ -408,34 +429,32 @@ impl Convert<'_> {
     }
 
     fn tree(&self, pair: Pair<'_, Rule>) -> Converted<Tree> {
-        let at = span(&pair);
+        let at = self.span(&pair);
         let mut parts = parts(pair).into_iter().peekable();
         let name = parts
             .next()
             .map(|p| self.ident(p))
             .ok_or_else(|| self.internal(at, "tree without a name"))?;
         let params = match parts.peek().map(|p| p.as_rule()) {
-            Some(Rule::params) => {
-                parts
-                    .next()
-                    .map(|p| {
-                        p.into_inner()
-                            .map(|param| {
-                                let param_span = span(&param);
-                                let mut inner = param.into_inner();
-                                match (inner.next(), inner.next()) {
-                                    (Some(name), Some(ty)) => Ok(Param {
-                                        name: self.ident(name),
-                                        ty: self.ident(ty),
-                                        span: param_span,
-                                    }),
-                                    _ => Err(self.internal(param_span, "parameter")),
-                                }
-                            })
-                            .collect::<Converted<Vec<_>>>()
-                    })
-                    .transpose()?
-            }
+            Some(Rule::params) => parts
+                .next()
+                .map(|p| {
+                    p.into_inner()
+                        .map(|param| {
+                            let param_span = self.span(&param);
+                            let mut inner = param.into_inner();
+                            match (inner.next(), inner.next()) {
+                                (Some(name), Some(ty)) => Ok(Param {
+                                    name: self.ident(name),
+                                    ty: self.ident(ty),
+                                    span: param_span,
+                                }),
+                                _ => Err(self.internal(param_span, "parameter")),
+                            }
+                        })
+                        .collect::<Converted<Vec<_>>>()
+                })
+                .transpose()?,
             _ => None,
         };
         let body = parts
@@ -454,7 +473,7 @@ impl Convert<'_> {
     }
 
     fn block(&self, pair: Pair<'_, Rule>) -> Converted<Block> {
-        let at = span(&pair);
+        let at = self.span(&pair);
         let nodes = pair
             .into_inner()
             .map(|node| self.node(node))
@@ -463,7 +482,7 @@ impl Convert<'_> {
     }
 
     fn node(&self, pair: Pair<'_, Rule>) -> Converted<Node> {
-        let at = span(&pair);
+        let at = self.span(&pair);
         let rule = pair.as_rule();
         let mut parts = parts(pair).into_iter();
         let kind = match rule {
@@ -509,7 +528,7 @@ impl Convert<'_> {
             Rule::uncoordinated => {
                 let branches = parts
                     .map(|branch| {
-                        let branch_span = span(&branch);
+                        let branch_span = self.span(&branch);
                         let mut inner = branch.into_inner();
                         match (inner.next(), inner.next()) {
                             (Some(arm), Some(body)) => Ok(ArmBlock {
@@ -529,7 +548,7 @@ impl Convert<'_> {
             Rule::sequential => {
                 let roles = parts
                     .map(|role| {
-                        let role_span = span(&role);
+                        let role_span = self.span(&role);
                         let mut inner = role.into_inner();
                         match (inner.next(), inner.next(), inner.next()) {
                             (Some(role), Some(arm), Some(body)) => Ok(RoleBlock {
@@ -560,7 +579,7 @@ impl Convert<'_> {
             Rule::call => {
                 let name = self.ident(self.take(&mut parts, at, "name")?);
                 let args_pair = self.take(&mut parts, at, "arguments")?;
-                let parens = span(&args_pair);
+                let parens = self.span(&args_pair);
                 let args = args_pair
                     .into_inner()
                     .map(|arg| self.arg(arg))
@@ -579,7 +598,7 @@ impl Convert<'_> {
     }
 
     fn arg(&self, pair: Pair<'_, Rule>) -> Converted<Arg> {
-        let at = span(&pair);
+        let at = self.span(&pair);
         let mut parts = parts(pair).into_iter();
         let name = self.ident(self.take(&mut parts, at, "argument name")?);
         let value = self.value(self.take(&mut parts, at, "argument value")?)?;
@@ -603,7 +622,7 @@ impl Convert<'_> {
     }
 
     fn value(&self, pair: Pair<'_, Rule>) -> Converted<Value> {
-        let at = span(&pair);
+        let at = self.span(&pair);
         let kind = match pair.as_rule() {
             Rule::ident => ValueKind::Ident(pair.as_str().to_owned()),
             Rule::string => ValueKind::Str(self.string(pair)?),
@@ -646,7 +665,7 @@ impl Convert<'_> {
                 let mut rotation = None;
                 let mut identity = false;
                 for part in pair.into_inner() {
-                    let part_span = span(&part);
+                    let part_span = self.span(&part);
                     let rule = part.as_rule();
                     let mut inner = parts(part).into_iter();
                     match rule {
@@ -666,9 +685,8 @@ impl Convert<'_> {
                             });
                         }
                         Rule::quat => {
-                            rotation = Some(Rotation::Quat(
-                                self.numbers::<4>(&mut inner, part_span)?,
-                            ));
+                            rotation =
+                                Some(Rotation::Quat(self.numbers::<4>(&mut inner, part_span)?));
                         }
                         Rule::axis_angle => {
                             let axis = self.numbers::<3>(&mut inner, part_span)?;

@@ -32,7 +32,13 @@ fn value(number: &Number) -> Result<f64, PoseProblem> {
         .parse::<f64>()
         .ok()
         .filter(|v| v.is_finite())
-        .ok_or_else(|| problem(number.span, "this number is too large", "write a finite number"))
+        .ok_or_else(|| {
+            problem(
+                number.span,
+                "this number is too large",
+                "write a finite number",
+            )
+        })
 }
 
 /// Metres from a length in `unit`.
@@ -248,9 +254,9 @@ pub fn readable(text: &str) -> Option<PoseLit> {
             };
             same(&literal, 3..7).then_some(rotation)
         });
-        Some(rpy.unwrap_or_else(|| {
-            Rotation::Quat([number(qx), number(qy), number(qz), number(qw)])
-        }))
+        Some(
+            rpy.unwrap_or_else(|| Rotation::Quat([number(qx), number(qy), number(qz), number(qw)])),
+        )
     };
     let literal = PoseLit::Parts {
         translation,

@@ -17,8 +17,8 @@ use duet_ir::{Plan, PlanNode, PortValue, leaf_name};
 use duet_stdlib::catalog::{self, PortType};
 
 use crate::ast::{
-    Arg, ArmBlock, Block, Body, Call, File, Ident, Item, Node, NodeKind, Number, Objects,
-    Role, RoleBlock, Span, Tree, Value, ValueKind, Word,
+    Arg, ArmBlock, Block, Body, Call, File, Ident, Item, Node, NodeKind, Number, Objects, Role,
+    RoleBlock, Span, Tree, Value, ValueKind, Word,
 };
 use crate::lower::Library;
 use crate::types::ParamType;
@@ -256,7 +256,10 @@ impl ToAst<'_> {
             PlanNode::Sequence(children) => {
                 // A unit of one arm's nodes (an uncoordinated or sequential unit whose other
                 // arm had nothing to do reads the same).
-                if (mode("_one_arm") || mode("_idle") || mode("_uncoordinated") || mode("_sequential"))
+                if (mode("_one_arm")
+                    || mode("_idle")
+                    || mode("_uncoordinated")
+                    || mode("_sequential"))
                     && let Some(arm) = self.single_arm(root)
                 {
                     let body = self.block(children, Some(&arm));
@@ -286,8 +289,7 @@ impl ToAst<'_> {
                 success: 2,
                 children,
             } if mode("_sequential") || mode("_uncoordinated") => {
-                if let [PlanNode::Sequence(first), PlanNode::Sequence(second)] =
-                    children.as_slice()
+                if let [PlanNode::Sequence(first), PlanNode::Sequence(second)] = children.as_slice()
                     && let (Some(a), Some(b)) =
                         (self.single_arm(&children[0]), self.single_arm(&children[1]))
                     && a != b
@@ -404,8 +406,7 @@ impl ToAst<'_> {
             PlanNode::Sequence(children) => node(NodeKind::Sequence(self.block(children, scope))),
             PlanNode::Fallback(children) => node(NodeKind::Fallback(self.block(children, scope))),
             PlanNode::Parallel { success, children } => {
-                let success =
-                    (*success != children.len()).then(|| number(success.to_string()));
+                let success = (*success != children.len()).then(|| number(success.to_string()));
                 node(NodeKind::Parallel {
                     success,
                     body: self.block(children, scope),
@@ -483,8 +484,8 @@ impl ToAst<'_> {
     fn value(&mut self, port_value: &PortValue, ty: Option<ParamType>) -> Value {
         let text = match port_value {
             PortValue::Key(key) => {
-                let plain = !key.is_empty()
-                    && key.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
+                let plain =
+                    !key.is_empty() && key.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
                 return value(ValueKind::Key {
                     name: key.clone(),
                     quoted: !plain,

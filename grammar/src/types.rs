@@ -36,8 +36,9 @@ impl ParamType {
     }
 
     /// Every type name, for help lines.
-    pub const NAMES: [&'static str; 7] =
-        ["Arm", "Object", "Pose", "Metres", "Newtons", "Pattern", "Key"];
+    pub const NAMES: [&'static str; 7] = [
+        "Arm", "Object", "Pose", "Metres", "Newtons", "Pattern", "Key",
+    ];
 }
 
 /// A port type's name in the DSL.

@@ -40,12 +40,24 @@ impl std::error::Error for XmlError {}
 enum Open {
     Root,
     Model,
-    Tree { id: String, root: Option<PlanNode> },
+    Tree {
+        id: String,
+        root: Option<PlanNode>,
+    },
     Sequence(Vec<PlanNode>),
     Fallback(Vec<PlanNode>),
-    Parallel { success: Option<usize>, children: Vec<PlanNode> },
-    Retry { attempts: Option<u32>, child: Option<PlanNode> },
-    Timeout { msec: u64, child: Option<PlanNode> },
+    Parallel {
+        success: Option<usize>,
+        children: Vec<PlanNode>,
+    },
+    Retry {
+        attempts: Option<u32>,
+        child: Option<PlanNode>,
+    },
+    Timeout {
+        msec: u64,
+        child: Option<PlanNode>,
+    },
 }
 
 struct Frame {
@@ -63,7 +75,9 @@ struct Lines<'x> {
 
 impl Lines<'_> {
     fn at(&mut self, position: u64) -> usize {
-        let position = usize::try_from(position).unwrap_or(usize::MAX).min(self.text.len());
+        let position = usize::try_from(position)
+            .unwrap_or(usize::MAX)
+            .min(self.text.len());
         if position >= self.offset {
             self.line += self.text[self.offset..position]
                 .iter()
@@ -98,7 +112,9 @@ pub fn import_xml(xml: &str) -> Result<Plan, XmlError> {
                 let line = lines.at(reader.error_position());
                 return Err(XmlError {
                     line,
-                    node: stack.last().map_or_else(|| "root".into(), |f| f.name.clone()),
+                    node: stack
+                        .last()
+                        .map_or_else(|| "root".into(), |f| f.name.clone()),
                     problem: format!("not well-formed XML: {problem}"),
                 });
             }
@@ -120,7 +136,10 @@ pub fn import_xml(xml: &str) -> Result<Plan, XmlError> {
             Event::Start(element) => {
                 let name = element_name(&element);
                 if stack.len() >= MAX_DEPTH {
-                    return Err(bad(&name, format!("elements nest more than {MAX_DEPTH} deep")));
+                    return Err(bad(
+                        &name,
+                        format!("elements nest more than {MAX_DEPTH} deep"),
+                    ));
                 }
                 let open = open_element(&element, &name, &stack, seen_root, &mut main, line)?;
                 if matches!(open, Open::Root) {
@@ -135,7 +154,10 @@ pub fn import_xml(xml: &str) -> Result<Plan, XmlError> {
                 let name = element_name(&element);
                 match stack.last().map(|frame| &frame.open) {
                     None => {
-                        return Err(bad(&name, "the document's root must be <root BTCPP_format=\"4\">".into()));
+                        return Err(bad(
+                            &name,
+                            "the document's root must be <root BTCPP_format=\"4\">".into(),
+                        ));
                     }
                     Some(Open::Root) => {
                         if name == "TreeNodesModel" {
@@ -152,14 +174,13 @@ pub fn import_xml(xml: &str) -> Result<Plan, XmlError> {
                     "SubTree" => subtree(&element, line)?,
                     "Sequence" | "Fallback" | "Parallel" | "RetryUntilSuccessful" | "Timeout" => {
                         // An empty control node: open and close it at once.
-                        let open = open_element(&element, &name, &stack, seen_root, &mut main, line)?;
-                        close(
-                            Frame {
-                                name: name.clone(),
-                                line,
-                                open,
-                            },
-                        )?
+                        let open =
+                            open_element(&element, &name, &stack, seen_root, &mut main, line)?;
+                        close(Frame {
+                            name: name.clone(),
+                            line,
+                            open,
+                        })?
                         .ok_or_else(|| bad(&name, "not a node".into()))?
                     }
                     _ => leaf(&element, &name, line)?,
@@ -202,9 +223,7 @@ pub fn import_xml(xml: &str) -> Result<Plan, XmlError> {
                 }
             }
             Event::Text(text) => {
-                if model_depth == 0
-                    && !text.into_inner().trim().is_empty()
-                {
+                if model_depth == 0 && !text.into_inner().trim().is_empty() {
                     return Err(bad(
                         stack.last().map_or("root", |f| f.name.as_str()),
                         "text between elements means nothing in a plan".into(),
@@ -335,14 +354,21 @@ fn open_element(
     let parent = stack.last().map(|frame| &frame.open);
     match (parent, name) {
         (None, "root") if !seen_root => {
-            let values = builtin_attributes(element, name, line, &["BTCPP_format", "main_tree_to_execute"])?;
+            let values = builtin_attributes(
+                element,
+                name,
+                line,
+                &["BTCPP_format", "main_tree_to_execute"],
+            )?;
             if values[0].as_deref() != Some("4") {
                 return Err(bad("BTCPP_format must be \"4\"".into()));
             }
             *main = values[1].clone();
             Ok(Open::Root)
         }
-        (None, _) => Err(bad("the document's root must be <root BTCPP_format=\"4\">".into())),
+        (None, _) => Err(bad(
+            "the document's root must be <root BTCPP_format=\"4\">".into()
+        )),
         (Some(Open::Root), "BehaviorTree") => {
             let values = builtin_attributes(element, name, line, &["ID"])?;
             let Some(id) = values[0].clone() else {
@@ -363,7 +389,8 @@ fn open_element(
             Ok(Open::Fallback(Vec::new()))
         }
         (Some(_), "Parallel") => {
-            let values = builtin_attributes(element, name, line, &["success_count", "failure_count"])?;
+            let values =
+                builtin_attributes(element, name, line, &["success_count", "failure_count"])?;
             if values[1].as_deref().is_some_and(|count| count != "1") {
                 return Err(bad(
                     "failure_count must be 1: a Duet parallel fails when one branch fails".into(),
@@ -372,7 +399,11 @@ fn open_element(
             let success = match values[0].as_deref() {
                 None | Some("-1") => None,
                 Some(count) => Some(count.parse::<usize>().ok().filter(|n| *n > 0).ok_or_else(
-                    || bad(format!("success_count '{count}' is not a count (from 1, or -1 for all)")),
+                    || {
+                        bad(format!(
+                            "success_count '{count}' is not a count (from 1, or -1 for all)"
+                        ))
+                    },
                 )?),
             };
             Ok(Open::Parallel {
@@ -385,7 +416,11 @@ fn open_element(
             let attempts = match values[0].as_deref() {
                 Some("-1") => None,
                 Some(count) => Some(count.parse::<u32>().ok().filter(|n| *n > 0).ok_or_else(
-                    || bad(format!("num_attempts '{count}' is not a count (from 1, or -1 for no limit)")),
+                    || {
+                        bad(format!(
+                            "num_attempts '{count}' is not a count (from 1, or -1 for no limit)"
+                        ))
+                    },
                 )?),
                 None => return Err(bad("num_attempts is needed (-1 for no limit)".into())),
             };
@@ -522,9 +557,7 @@ fn add_child(stack: &mut [Frame], node: PlanNode, line: usize) -> Result<(), Xml
         });
     };
     match &mut frame.open {
-        Open::Sequence(children)
-        | Open::Fallback(children)
-        | Open::Parallel { children, .. } => {
+        Open::Sequence(children) | Open::Fallback(children) | Open::Parallel { children, .. } => {
             children.push(node);
             Ok(())
         }
@@ -539,7 +572,12 @@ fn add_child(stack: &mut [Frame], node: PlanNode, line: usize) -> Result<(), Xml
     }
 }
 
-fn put(slot: &mut Option<PlanNode>, node: PlanNode, line: usize, what: &str) -> Result<(), XmlError> {
+fn put(
+    slot: &mut Option<PlanNode>,
+    node: PlanNode,
+    line: usize,
+    what: &str,
+) -> Result<(), XmlError> {
     if slot.is_some() {
         return Err(XmlError {
             line,

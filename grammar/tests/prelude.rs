@@ -72,15 +72,26 @@ fn reach_detects_then_goes_unless_there() {
         ],
     ));
     let want = PlanNode::Sequence(vec![
-        leaf("DetectObject", &[("object", lit("cup")), ("pose", key("cup_pose"))]),
+        leaf(
+            "DetectObject",
+            &[("object", lit("cup")), ("pose", key("cup_pose"))],
+        ),
         PlanNode::Fallback(vec![
             leaf(
                 "AtPose",
-                &[("arm", lit("arm_x")), ("target", key("cup_pose")), ("offset", lit(OFFSET))],
+                &[
+                    ("arm", lit("arm_x")),
+                    ("target", key("cup_pose")),
+                    ("offset", lit(OFFSET)),
+                ],
             ),
             leaf(
                 "ExecuteTrajectory",
-                &[("arm", lit("arm_x")), ("target", key("cup_pose")), ("offset", lit(OFFSET))],
+                &[
+                    ("arm", lit("arm_x")),
+                    ("target", key("cup_pose")),
+                    ("offset", lit(OFFSET)),
+                ],
             ),
         ]),
     ]);
@@ -101,7 +112,10 @@ fn carry_detects_the_target_then_moves_both_arms_on_one_path() {
         ],
     ));
     let want = PlanNode::Sequence(vec![
-        leaf("DetectObject", &[("object", lit("table")), ("pose", key("table_pose"))]),
+        leaf(
+            "DetectObject",
+            &[("object", lit("table")), ("pose", key("table_pose"))],
+        ),
         leaf(
             "ExecCoordinatedTrajectory",
             &[
@@ -131,10 +145,17 @@ fn hold_until_keeps_the_grasp_in_a_retry_without_limit() {
     let want = PlanNode::Retry {
         attempts: None,
         child: Box::new(PlanNode::Sequence(vec![
-            leaf("KeepGrasp", &[("arm", lit("arm_y")), ("object", lit("pan"))]),
+            leaf(
+                "KeepGrasp",
+                &[("arm", lit("arm_y")), ("object", lit("pan"))],
+            ),
             leaf(
                 "ObjectAt",
-                &[("object", lit("cover")), ("reference", lit("pan")), ("relative", lit(RELATIVE))],
+                &[
+                    ("object", lit("cover")),
+                    ("reference", lit("pan")),
+                    ("relative", lit(RELATIVE)),
+                ],
             ),
         ])),
     };
@@ -157,14 +178,25 @@ fn track_follows_the_moving_reference_until_the_object_is_there() {
     let want = PlanNode::Retry {
         attempts: None,
         child: Box::new(PlanNode::Sequence(vec![
-            leaf("DetectObject", &[("object", lit("pan")), ("pose", key("pan_pose"))]),
+            leaf(
+                "DetectObject",
+                &[("object", lit("pan")), ("pose", key("pan_pose"))],
+            ),
             leaf(
                 "ExecuteTrajectory",
-                &[("arm", lit("arm_x")), ("target", key("pan_pose")), ("offset", lit(OFFSET))],
+                &[
+                    ("arm", lit("arm_x")),
+                    ("target", key("pan_pose")),
+                    ("offset", lit(OFFSET)),
+                ],
             ),
             leaf(
                 "ObjectAt",
-                &[("object", lit("cover")), ("reference", lit("pan")), ("relative", lit(RELATIVE))],
+                &[
+                    ("object", lit("cover")),
+                    ("reference", lit("pan")),
+                    ("relative", lit(RELATIVE)),
+                ],
             ),
         ])),
     };

@@ -71,9 +71,7 @@ fn literal(kind: PortType) -> BoxedStrategy<String> {
         PortType::Object => object().boxed(),
         PortType::Pose => pose().boxed(),
         PortType::Metres | PortType::Newtons => number().boxed(),
-        PortType::Pattern => {
-            prop_oneof![Just("wipe".to_owned()), Just("pour".to_owned())].boxed()
-        }
+        PortType::Pattern => prop_oneof![Just("wipe".to_owned()), Just("pour".to_owned())].boxed(),
     }
 }
 
@@ -130,7 +128,11 @@ fn leaf(arm_of: Option<String>) -> BoxedStrategy<PlanNode> {
                     }
                     PlanNode::Leaf {
                         id: id.to_owned(),
-                        name: if named { format!("my {id}") } else { String::new() },
+                        name: if named {
+                            format!("my {id}")
+                        } else {
+                            String::new()
+                        },
                         ports,
                     }
                 },
@@ -180,7 +182,11 @@ fn node(arm_of: Option<String>, calls: bool, trees: Vec<String>) -> BoxedStrateg
         leaves.push(call(arm_of.clone()));
     }
     if !trees.is_empty() {
-        leaves.push(proptest::sample::select(trees).prop_map(PlanNode::SubTree).boxed());
+        leaves.push(
+            proptest::sample::select(trees)
+                .prop_map(PlanNode::SubTree)
+                .boxed(),
+        );
     }
     let base = proptest::strategy::Union::new(leaves);
     base.prop_recursive(3, 24, 4, |inner| {
@@ -271,11 +277,7 @@ fn plan(calls: bool) -> impl Strategy<Value = Plan> {
             let mut trees = Vec::new();
             let mut runs = Vec::new();
             for (index, (id, root)) in units.into_iter().enumerate() {
-                let id = format!("{id}_{index}").replacen(
-                    &format!("_{index}"),
-                    "",
-                    1,
-                );
+                let id = format!("{id}_{index}").replacen(&format!("_{index}"), "", 1);
                 let id = format!("U{index}{id}");
                 runs.push(PlanNode::SubTree(id.clone()));
                 trees.push(PlanTree { id, root });

@@ -12,8 +12,8 @@
 
 use duet_ir::Plan;
 use duet_passes::{
-    AnalysisParams, ConditioningParams, PlanParams, condition, default_robots,
-    detect_interactions, lower_plan, plan_actions,
+    AnalysisParams, ConditioningParams, PlanParams, condition, default_robots, detect_interactions,
+    lower_plan, plan_actions,
 };
 use duet_synth::{Noise, Params};
 
@@ -74,14 +74,20 @@ fn every_synthetic_plan_prints_and_parses_back_and_its_xml_round_trips() {
                 }
             }
             Err(report) => {
-                failures.push(format!("{label}: the printed plan does not check:\n{report}\n{text}"));
+                failures.push(format!(
+                    "{label}: the printed plan does not check:\n{report}\n{text}"
+                ));
                 continue;
             }
         }
         match duet_dsl::format("printed.duet", &text) {
             Ok(formatted) if formatted == text => {}
-            Ok(_) => failures.push(format!("{label}: the printed text is not in canonical layout")),
-            Err(report) => failures.push(format!("{label}: the printed text does not parse: {report}")),
+            Ok(_) => failures.push(format!(
+                "{label}: the printed text is not in canonical layout"
+            )),
+            Err(report) => failures.push(format!(
+                "{label}: the printed text does not parse: {report}"
+            )),
         }
         let xml = duet_backends::btcpp::emit(&valid);
         let imported = duet_dsl::import_xml(&xml).expect("Duet's own XML imports");

@@ -1,0 +1,156 @@
+//! The corpus of programs, driven by data:
+//!
+//! - every `tests/data/dsl/bad_*.duet` is rejected, and its rendered diagnostics (file:line:col,
+//!   the caret, the help line) are an insta snapshot;
+//! - every `examples/dsl/*.duet` checks (imports resolved beside it), its plan validates, and
+//!   it is in the canonical layout;
+//! - `format` is a fixpoint on every file of the corpus, the prelude and the examples; the
+//!   formatting of `tests/data/dsl/format_*.duet` is a snapshot.
+
+// A test that cannot read its data should stop right there.
+#![allow(clippy::expect_used, clippy::unwrap_used)]
+// The tests read their data files; the crate itself does no IO.
+#![allow(clippy::disallowed_methods)]
+
+use std::path::{Path, PathBuf};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("..")
+        .canonicalize()
+        .expect("repository root")
+}
+
+/// Files of `dir` (relative to the root) ending in `.duet`, sorted.
+fn files(dir: &str) -> Vec<String> {
+    let mut found: Vec<String> = std::fs::read_dir(root().join(dir))
+        .expect("the folder")
+        .flatten()
+        .map(|entry| entry.file_name().to_string_lossy().into_owned())
+        .filter(|name| name.ends_with(".duet"))
+        .map(|name| format!("{dir}/{name}"))
+        .collect();
+    found.sort();
+    found
+}
+
+/// Reads an import relative to the importing file, as the command line does.
+fn loader(path: &str, importer: &str) -> Result<duet_dsl::Loaded, String> {
+    let name = Path::new(importer)
+        .parent()
+        .unwrap_or(Path::new(""))
+        .join(path)
+        .to_string_lossy()
+        .into_owned();
+    std::fs::read_to_string(root().join(&name))
+        .map(|text| duet_dsl::Loaded {
+            name: name.clone(),
+            text,
+        })
+        .map_err(|error| error.to_string())
+}
+
+fn read(path: &str) -> String {
+    std::fs::read_to_string(root().join(path)).expect("readable")
+}
+
+#[test]
+fn every_bad_program_is_rejected_with_its_diagnostics() {
+    let bad: Vec<String> = files("tests/data/dsl")
+        .into_iter()
+        .filter(|path| {
+            path.rsplit('/')
+                .next()
+                .is_some_and(|name| name.starts_with("bad_"))
+        })
+        .collect();
+    assert!(bad.len() >= 25, "{} bad programs", bad.len());
+    for path in bad {
+        let text = read(&path);
+        let report = match duet_dsl::check(&path, &text, &mut loader) {
+            Ok(_) => panic!("{path} was accepted"),
+            Err(report) => report,
+        };
+        assert!(report.has_errors(), "{path}");
+        let rendered = report.render();
+        for line in rendered.lines() {
+            assert!(!line.contains("internal error"), "{path}: {rendered}");
+        }
+        assert!(
+            rendered.contains("help:"),
+            "{path} has no help line: {rendered}"
+        );
+        let name = path
+            .rsplit('/')
+            .next()
+            .unwrap_or_default()
+            .trim_end_matches(".duet");
+        insta::assert_snapshot!(name, format!("{text}\n---\n{rendered}"));
+    }
+}
+
+#[test]
+fn every_example_checks_validates_and_is_formatted() {
+    let examples = files("examples/dsl");
+    assert!(examples.len() >= 4);
+    for path in examples {
+        let text = read(&path);
+        let checked = duet_dsl::check(&path, &text, &mut loader)
+            .unwrap_or_else(|report| panic!("{path}:\n{report}"));
+        if !checked.plan().trees.is_empty() {
+            duet_backends::validate(checked.plan().clone())
+                .unwrap_or_else(|error| panic!("{path}: {error}"));
+            // The printed plan comes back as the same plan.
+            let printed = duet_dsl::print(checked.plan());
+            let again = duet_dsl::check("printed.duet", &printed, &mut duet_dsl::NoImports)
+                .unwrap_or_else(|report| panic!("{path} printed:\n{report}\n{printed}"));
+            assert_eq!(again.plan(), checked.plan(), "{path}");
+        }
+        let formatted = duet_dsl::format(&path, &text).unwrap_or_else(|r| panic!("{r}"));
+        assert_eq!(formatted, text, "{path} is not in the canonical layout");
+    }
+}
+
+#[test]
+fn formatting_is_a_fixpoint_on_every_file() {
+    let mut all = files("tests/data/dsl");
+    all.extend(files("examples/dsl"));
+    all.push("stdlib/prelude.duet".into());
+    let mut formatted_any = 0;
+    for path in all {
+        let text = read(&path);
+        let Ok(once) = duet_dsl::format(&path, &text) else {
+            continue;
+        };
+        formatted_any += 1;
+        let twice = duet_dsl::format(&path, &once).unwrap_or_else(|r| panic!("{path}: {r}"));
+        assert_eq!(twice, once, "{path}: formatting twice changed it");
+        // Formatting never changes the meaning.
+        let before = duet_dsl::lower(&path, &text, &mut loader).map(|c| c.plan().clone());
+        let after = duet_dsl::lower(&path, &once, &mut loader).map(|c| c.plan().clone());
+        if let (Ok(before), Ok(after)) = (before, after) {
+            assert_eq!(before, after, "{path}: formatting changed the plan");
+        }
+        // Every comment is still there.
+        let comments = |text: &str| text.matches("//").count();
+        assert_eq!(
+            comments(&text),
+            comments(&once),
+            "{path}: a comment was lost"
+        );
+    }
+    assert!(formatted_any >= 30);
+}
+
+#[test]
+fn the_formatter_lays_out_a_messy_file() {
+    for path in files("tests/data/dsl") {
+        let name = path.rsplit('/').next().unwrap_or_default();
+        if !name.starts_with("format_") {
+            continue;
+        }
+        let text = read(&path);
+        let formatted = duet_dsl::format(&path, &text).unwrap_or_else(|r| panic!("{r}"));
+        insta::assert_snapshot!(name.trim_end_matches(".duet"), formatted);
+    }
+}
