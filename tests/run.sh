@@ -17,6 +17,11 @@ if ! .venv/bin/python -c "import behaviortreepy" >/dev/null 2>&1; then
   .venv/bin/pip install --quiet behaviortreepy==0.1.4
 fi
 
+# Headless Chromium opens the HTML report (tests/report.rs fails in CI when it is missing).
+if ! command -v chromium >/dev/null 2>&1; then
+  apt-get update -qq && apt-get install -y -qq chromium
+fi
+
 step "behaviour-tree harness self-test"
 .venv/bin/python tests/btcpp/run_cases.py
 

@@ -29,6 +29,8 @@ pub enum Emit {
     Timeline,
     /// The plan as a BehaviorTree.CPP v4 XML document.
     Bt,
+    /// The plan's trees and the scene graphs at each unit's middle frame as Graphviz DOT.
+    Dot,
 }
 
 /// Runs `duet compile`.
@@ -56,7 +58,7 @@ pub fn run(
         format!("{interactions} interactions in {runs} runs of identical scene graphs");
     let text = match emit {
         Emit::Scene => scene_json(&source, &scene, &loaded.sampled),
-        Emit::Timeline | Emit::Bt => {
+        Emit::Timeline | Emit::Bt | Emit::Dot => {
             let robots = loaded
                 .robots
                 .unwrap_or_else(|| default_robots(&loaded.sampled));
@@ -88,7 +90,7 @@ pub fn run(
                 counts.join(", "),
                 coordination.primitives.len()
             );
-            if emit == Emit::Bt && coordination.primitives.is_empty() {
+            if matches!(emit, Emit::Bt | Emit::Dot) && coordination.primitives.is_empty() {
                 return Err(ReadError::new(
                     &source,
                     Place::File,
@@ -96,7 +98,7 @@ pub fn run(
                 )
                 .expected("a recording in which a hand manipulates an object (see `duet compile --emit scene`)"));
             }
-            if emit == Emit::Bt
+            if matches!(emit, Emit::Bt | Emit::Dot)
                 && let Some(last) = coordination.units.last()
             {
                 for (side, held) in [(Side::Right, last.right), (Side::Left, last.left)] {
@@ -129,7 +131,7 @@ pub fn run(
                     .expected("a demonstration that ends with both hands free"));
                 }
             }
-            if emit == Emit::Bt {
+            if emit != Emit::Timeline {
                 let plan = duet_passes::lower_plan(&coordination, &scene, &loaded.sampled);
                 let plan = duet_backends::validate(plan).map_err(|error| {
                     ReadError::new(
@@ -138,7 +140,11 @@ pub fn run(
                         format!("internal error: the plan is invalid: {error}"),
                     )
                 })?;
-                duet_backends::btcpp::emit(&plan)
+                if emit == Emit::Dot {
+                    duet_report::dot(Some(plan.plan()), &coordination, &scene, &loaded.sampled)
+                } else {
+                    duet_backends::btcpp::emit(&plan)
+                }
             } else {
                 timeline_json(&source, &coordination, &scene, &loaded.sampled)
             }

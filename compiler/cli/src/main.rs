@@ -8,6 +8,7 @@ mod compile;
 mod inspect;
 mod load;
 mod progress;
+mod report;
 mod score;
 mod synth;
 
@@ -41,6 +42,16 @@ enum Command {
         /// What to write.
         #[arg(long, value_enum, default_value = "bt")]
         emit: compile::Emit,
+        /// Write here instead of standard output.
+        #[arg(short = 'o', long = "output", value_name = "FILE")]
+        output: Option<std::path::PathBuf>,
+    },
+    /// Draw what Duet saw and made of a recording as one self-contained HTML page: the
+    /// segmentation (beside <stem>.truth.json when there is one), the evidence over time, the
+    /// scene graphs, the behaviour tree, the parameters and the warnings.
+    Report {
+        #[command(flatten)]
+        recording: RecordingArgs,
         /// Write here instead of standard output.
         #[arg(short = 'o', long = "output", value_name = "FILE")]
         output: Option<std::path::PathBuf>,
@@ -115,6 +126,7 @@ fn main() -> ExitCode {
             emit,
             output,
         } => compile::run(recording, *emit, output.as_deref()),
+        Command::Report { recording, output } => report::run(recording, output.as_deref()),
         Command::Catalog {
             emit: CatalogForm::BtcppModel,
         } => {

@@ -1,0 +1,189 @@
+//! `duet report`: a recording through the whole pipeline into one self-contained HTML page
+//! (`duet-report` draws it; this module does the IO): the segmentation timeline beside the
+//! ground truth when a `<stem>.truth.json` lies next to the recording, the evidence over time,
+//! the scene graphs, the behaviour tree and its DSL text, the parameters and every warning.
+//!
+//! A recording that yields no plan still gets its report: the page says why.
+
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+
+use duet_frontend::{Place, ReadError};
+use duet_ir::{Side, Warning};
+use duet_passes::{default_robots, detect_interactions, plan_actions};
+
+use crate::RecordingArgs;
+use crate::load::load;
+use crate::progress::Stages;
+
+/// Runs `duet report`.
+pub fn run(args: &RecordingArgs, output: Option<&Path>) -> Result<(), ReadError> {
+    let mut progress = Stages::new(5);
+    let loaded = load(args)?;
+    let source = args.path.display().to_string();
+    progress.input(loaded.sampled.clock.frames, loaded.sampled.entities.len());
+    progress.stage("detecting interactions");
+    let scene = detect_interactions(&loaded.sampled, &loaded.analysis);
+    if let Err(error) = duet_ir::validate_scene(&scene, &loaded.sampled) {
+        return Err(ReadError::new(
+            &source,
+            Place::File,
+            format!("internal error: {error}"),
+        ));
+    }
+    progress.stage("planning");
+    let robots = loaded
+        .robots
+        .unwrap_or_else(|| default_robots(&loaded.sampled));
+    let (coordination, mut warnings) = plan_actions(&loaded.sampled, &scene, &loaded.plan, &robots);
+
+    let mut plan_note = None;
+    let mut plan = None;
+    let mut dsl = None;
+    if coordination.primitives.is_empty() {
+        plan_note =
+            Some("No hand grasps anything in the demonstration, so it yields no plan.".to_owned());
+    } else {
+        if let Some(last) = coordination.units.last() {
+            for (side, held) in [(Side::Right, last.right), (Side::Left, last.left)] {
+                if held.is_some() {
+                    plan_note = Some(format!(
+                        "The {} hand still holds an object at the end of the recording: `duet compile` refuses this plan, which would end with an arm still holding.",
+                        side.as_str()
+                    ));
+                }
+            }
+        }
+        // The DSL text is the plan as lowered, its standard subtrees still calls.
+        dsl = Some(duet_dsl::print(&duet_passes::lower_plan(
+            &coordination,
+            &scene,
+            &loaded.sampled,
+        )));
+        // The plan as `duet compile --emit bt` prints it: standard subtrees expanded, checked
+        // against the catalog.
+        let lowered = duet_passes::lower_plan(&coordination, &scene, &loaded.sampled);
+        match duet_dsl::expand(lowered)
+            .map_err(|error| error.to_string())
+            .and_then(|plan| duet_backends::validate(plan).map_err(|error| error.to_string()))
+        {
+            Ok(valid) => plan = Some(valid.plan().clone()),
+            Err(error) => plan_note = Some(format!("internal error: the plan is invalid: {error}")),
+        }
+    }
+
+    let (truth, truth_warning) = match find_truth(&args.path) {
+        Some(path) => match read_truth(&path) {
+            Ok(truth) => (Some(truth), None),
+            Err(message) => (None, Some(message)),
+        },
+        None => (None, None),
+    };
+    if let Some(message) = truth_warning {
+        eprintln!("warning: {message}");
+        warnings.push(Warning::new(message));
+    }
+
+    progress.stage("drawing");
+    let html = duet_report::html(&duet_report::Report {
+        source: &source,
+        sampled: &loaded.sampled,
+        scene: &scene,
+        coordination: &coordination,
+        plan: plan.as_ref(),
+        plan_note: plan_note.as_deref(),
+        analysis: &loaded.analysis,
+        plan_params: &loaded.plan,
+        truth: truth.as_ref(),
+        warnings: &warnings,
+        dsl: dsl.as_deref(),
+    });
+
+    progress.stage("writing");
+    match output {
+        Some(path) => std::fs::write(path, &html).map_err(|error| {
+            ReadError::new(
+                path.display().to_string(),
+                Place::File,
+                format!("cannot write: {error}"),
+            )
+        })?,
+        // A closed pipe is not an error of the recording.
+        None => drop(std::io::stdout().write_all(html.as_bytes())),
+    }
+    progress.finish();
+    eprintln!(
+        "{source}: report of {} units{}{}",
+        coordination.units.len(),
+        if truth.is_some() {
+            " beside the truth"
+        } else {
+            ""
+        },
+        output.map_or(String::new(), |path| format!(
+            ", written to {} ({} kB)",
+            path.display(),
+            html.len().div_ceil(1024)
+        ))
+    );
+    Ok(())
+}
+
+/// The truth file beside a recording: `<stem>.truth.json`, where `demo.motive.csv` looks for
+/// `demo.motive.truth.json`, then `demo.truth.json`.
+fn find_truth(path: &Path) -> Option<PathBuf> {
+    let folder = path.parent().unwrap_or_else(|| Path::new(""));
+    let name = path.file_name()?.to_string_lossy().into_owned();
+    let mut candidates = Vec::new();
+    if let Some((stem, _)) = name.rsplit_once('.') {
+        candidates.push(folder.join(format!("{stem}.truth.json")));
+    }
+    if let Some((base, _)) = name.split_once('.') {
+        candidates.push(folder.join(format!("{base}.truth.json")));
+    }
+    if path.is_dir() {
+        candidates.push(path.join("truth.json"));
+    }
+    candidates.into_iter().find(|candidate| candidate.is_file())
+}
+
+fn read_truth(path: &Path) -> Result<duet_report::Truth, String> {
+    let display = path.display();
+    let bytes = std::fs::read(path).map_err(|error| format!("{display}: cannot read: {error}"))?;
+    let truth: duet_synth::truth::Truth = serde_json::from_slice(&bytes)
+        .map_err(|error| format!("{display}: not a truth file, left out of the report: {error}"))?;
+    let mode = |mode: duet_synth::truth::Mode| match mode {
+        duet_synth::truth::Mode::Idle => duet_ir::Mode::Idle,
+        duet_synth::truth::Mode::OneArm => duet_ir::Mode::OneArm,
+        duet_synth::truth::Mode::Uncoordinated => duet_ir::Mode::Uncoordinated,
+        duet_synth::truth::Mode::Synchronous => duet_ir::Mode::Synchronous,
+        duet_synth::truth::Mode::Sequential => duet_ir::Mode::Sequential,
+    };
+    Ok(duet_report::Truth {
+        units: truth
+            .units
+            .iter()
+            .map(|unit| duet_report::TruthUnit {
+                start_s: unit.start,
+                end_s: unit.end,
+                mode: mode(unit.mode),
+                right: unit.right.clone(),
+                left: unit.left.clone(),
+            })
+            .collect(),
+        events: truth
+            .events
+            .iter()
+            .map(|event| duet_report::TruthEvent {
+                time_s: event.time,
+                kind: event.kind.clone(),
+                hand: event.hand.map(|hand| match hand {
+                    duet_synth::truth::Side::Right => Side::Right,
+                    duet_synth::truth::Side::Left => Side::Left,
+                }),
+                object: event.object.clone(),
+                on: event.on.clone(),
+            })
+            .collect(),
+    })
+}
