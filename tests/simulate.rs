@@ -95,3 +95,551 @@ fn replicas_of_the_synthetic_set_succeed() {
         rate * 100.0
     );
 }
+
+// ----- the interpreter's semantics, on a small world -----
+
+fn pose(text: &str) -> Pose {
+    parse_pose(text).expect("a pose")
+}
+
+fn small_world() -> World {
+    World {
+        robots: Robots::side_by_side(0.0),
+        objects: vec![
+            ("cup".to_owned(), Object::at(pose("0.5;-0.3;0.05;0;0;0;1"))),
+            ("mug".to_owned(), Object::at(pose("0.5;0.3;0.05;0;0;0;1"))),
+        ],
+        unities: Vec::new(),
+    }
+}
+
+fn leaf(id: &str, name: &str, ports: &[(&str, &str)]) -> PlanNode {
+    PlanNode::Leaf {
+        id: id.into(),
+        name: name.into(),
+        ports: ports
+            .iter()
+            .map(|(port, text)| {
+                let value = match text.strip_prefix('{').and_then(|t| t.strip_suffix('}')) {
+                    Some(key) => PortValue::Key(key.into()),
+                    None => PortValue::Literal((*text).into()),
+                };
+                ((*port).to_owned(), value)
+            })
+            .collect(),
+    }
+}
+
+fn go(name: &str, arm: &str, to: &str) -> PlanNode {
+    leaf(
+        "ExecuteTrajectory",
+        name,
+        &[("arm", arm), ("target", to), ("offset", "0;0;0;0;0;0;1")],
+    )
+}
+
+/// A condition that never holds here: the cup is not 1 m above the mug.
+fn never(name: &str) -> PlanNode {
+    leaf(
+        "ObjectAt",
+        name,
+        &[
+            ("object", "cup"),
+            ("reference", "mug"),
+            ("relative", "0;0;1;0;0;0;1"),
+        ],
+    )
+}
+
+fn valid(root: PlanNode) -> ValidPlan {
+    validate(Plan {
+        trees: vec![PlanTree {
+            id: "Main".into(),
+            root,
+        }],
+    })
+    .expect("valid")
+}
+
+fn ran(root: PlanNode) -> support::Run {
+    simulate::run(&valid(root), &small_world(), Config::default())
+}
+
+fn logged(run: &support::Run) -> Vec<&str> {
+    run.summary
+        .log
+        .iter()
+        .map(|entry| entry.node.as_str())
+        .collect()
+}
+
+#[test]
+fn a_fallback_stops_at_the_first_success_and_fails_with_its_last_childs_cause() {
+    let run = ran(PlanNode::Fallback(vec![
+        never("first"),
+        leaf(
+            "DetectObject",
+            "detect",
+            &[("object", "cup"), ("pose", "{cup}")],
+        ),
+        never("not_reached"),
+    ]));
+    assert_eq!(run.result, Ok(Status::Success));
+    assert_eq!(logged(&run), ["first", "detect"]);
+    assert_eq!(run.cause, None);
+    let run = ran(PlanNode::Fallback(vec![never("a"), never("b")]));
+    assert_eq!(run.result, Ok(Status::Failure));
+    let cause = run.cause.expect("a cause");
+    assert_eq!((cause.node.as_str(), cause.tree.as_str()), ("b", "Main"));
+    assert!(cause.why.starts_with("ObjectAt: "), "{}", cause.why);
+}
+
+#[test]
+fn a_retry_makes_its_attempts_and_one_without_limit_stops_when_nothing_can_change() {
+    let run = ran(PlanNode::Retry {
+        attempts: Some(3),
+        child: Box::new(never("try")),
+    });
+    assert_eq!(run.result, Ok(Status::Failure));
+    assert_eq!(logged(&run), ["try", "try", "try"]);
+    // Without limit: the second attempt moves the arm to where the first left it, so the
+    // third could change nothing.
+    let run = ran(PlanNode::Retry {
+        attempts: None,
+        child: Box::new(PlanNode::Sequence(vec![
+            go("go", "arm_x", "0.4;-0.3;0.3;0;0;0;1"),
+            never("there"),
+        ])),
+    });
+    assert_eq!(run.result, Ok(Status::Failure));
+    assert_eq!(logged(&run), ["go", "there", "go", "there"]);
+    let cause = run.cause.expect("a cause");
+    assert_eq!(cause.node, "RetryUntilSuccessful");
+    assert!(
+        cause.why.contains("cannot progress: attempt 2") && cause.why.contains("'there'"),
+        "{}",
+        cause.why
+    );
+}
+
+#[test]
+fn parallel_branches_run_on_their_own_clocks_and_end_together() {
+    let branches = || {
+        vec![
+            go("x", "arm_x", "0.45;-0.3;0.25;0;0;0;1"),
+            go("y", "arm_y", "0.45;0.3;0.25;0;0;0;1"),
+        ]
+    };
+    let sequential = ran(PlanNode::Sequence(branches()));
+    let parallel = ran(PlanNode::Parallel {
+        success: 2,
+        children: branches(),
+    });
+    assert_eq!(parallel.result, Ok(Status::Success));
+    let [x, y] = parallel.summary.arm_time_s;
+    assert_eq!(x, y, "both clocks at the parallel node's end");
+    let took = |run: &support::Run, node: &str| {
+        let entry = run
+            .summary
+            .log
+            .iter()
+            .find(|e| e.node == node)
+            .expect("ran");
+        entry.end_s - entry.start_s
+    };
+    let (dx, dy) = (took(&parallel, "x"), took(&parallel, "y"));
+    assert!((x - dx.max(dy)).abs() < 1e-12, "{x} vs {dx}, {dy}");
+    // In a sequence the second arm starts when the first is done.
+    assert!((sequential.summary.robot_time_s - (dx + dy)).abs() < 1e-9);
+    // success_count 1: the first branch decides, the second is not run (BehaviorTree.CPP halts it).
+    let one = ran(PlanNode::Parallel {
+        success: 1,
+        children: branches(),
+    });
+    assert_eq!(logged(&one), ["x"]);
+    // A failing branch fails the node (failure_count 1).
+    let failing = ran(PlanNode::Parallel {
+        success: 2,
+        children: vec![never("no"), go("y", "arm_y", "0.45;0.3;0.25;0;0;0;1")],
+    });
+    assert_eq!(failing.result, Ok(Status::Failure));
+    assert_eq!(logged(&failing), ["no"]);
+}
+
+#[test]
+fn a_timeout_counts_robot_time_and_a_safety_stop_ends_the_run() {
+    let timed = |msec| PlanNode::Timeout {
+        msec,
+        child: Box::new(go("go", "arm_x", "0.45;-0.3;0.25;0;0;0;1")),
+    };
+    assert_eq!(ran(timed(60_000)).result, Ok(Status::Success));
+    let run = ran(timed(1));
+    assert_eq!(run.result, Ok(Status::Failure));
+    assert_eq!(run.cause.expect("cause").node, "Timeout");
+    let run = ran(PlanNode::Sequence(vec![
+        go("far", "arm_x", "1.5;-0.4;0.3;0;0;0;1"),
+        never("after"),
+    ]));
+    let stop = run.result.clone().expect_err("a stop");
+    assert_eq!(stop.node, "far");
+    assert_eq!(logged(&run), ["far"]);
+    let report = support::report(&run);
+    assert!(report.starts_with("outcome: safety stop\nsafety stop at node 'far' (arm_x): target"));
+}
+
+// ----- the Rust backend -----
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .canonicalize()
+        .expect("repository root")
+}
+
+fn duet(args: &[&str]) -> (i32, String, String) {
+    let output = Command::new(env!("CARGO_BIN_EXE_duet"))
+        .args(args)
+        .current_dir(root())
+        .env_remove("RUST_BACKTRACE")
+        .output()
+        .expect("run duet");
+    (
+        output.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&output.stdout).into_owned(),
+        String::from_utf8_lossy(&output.stderr).into_owned(),
+    )
+}
+
+/// The demonstrations of `examples/demos/` (recording files), sorted.
+fn demos() -> Vec<(String, String)> {
+    let mut demos: Vec<(String, String)> = std::fs::read_dir(root().join("examples/demos"))
+        .expect("examples/demos")
+        .flatten()
+        .filter_map(|entry| {
+            let name = entry.file_name().to_string_lossy().into_owned();
+            let recording = name.ends_with(".mcap")
+                || (name.ends_with(".csv") && !name.ends_with(".truth.csv"));
+            let stem = name.split('.').next()?.to_owned();
+            recording.then(|| (stem, format!("examples/demos/{name}")))
+        })
+        .collect();
+    demos.sort();
+    demos
+}
+
+/// The committed generated projects are what the backend writes now (`DUET_BLESS=1` rewrites
+/// them).
+#[test]
+fn the_committed_rust_plans_are_what_the_backend_writes() {
+    let bless = std::env::var_os("DUET_BLESS").is_some();
+    let scratch = Path::new(env!("CARGO_TARGET_TMPDIR")).join("rust_plans_now");
+    let mut stale = Vec::new();
+    for (stem, recording) in demos() {
+        let committed = root().join("tests/rust_plans").join(&stem);
+        let out = scratch.join(&stem);
+        let _ = std::fs::remove_dir_all(&out);
+        let out_text = out.to_string_lossy().into_owned();
+        let (status, _, stderr) = duet(&[
+            "compile",
+            &recording,
+            "--emit",
+            "rust",
+            "-o",
+            &out_text,
+            "--stdlib",
+            "../../../stdlib",
+        ]);
+        assert_eq!(status, 0, "{recording}: {stderr}");
+        for file in ["Cargo.toml", "src/main.rs", "src/plan.rs", "src/support.rs"] {
+            let now = std::fs::read_to_string(out.join(file)).expect("written");
+            if bless {
+                std::fs::create_dir_all(committed.join("src")).expect("mkdir");
+                std::fs::write(committed.join(file), &now).expect("bless");
+            } else if std::fs::read_to_string(committed.join(file))
+                .ok()
+                .as_deref()
+                != Some(&now)
+            {
+                stale.push(format!("tests/rust_plans/{stem}/{file}"));
+            }
+        }
+    }
+    assert!(
+        stale.is_empty(),
+        "stale generated code (DUET_BLESS=1 cargo test -p duet-cli --test simulate rewrites it): {stale:?}"
+    );
+}
+
+/// A plan full of hostile names: quotes, a code injection, unicode, keywords, control
+/// characters, names that sanitise alike.
+fn hostile() -> (ValidPlan, World) {
+    let injection = "\"); std::process::exit(1); //";
+    let objects = [injection, "tasse \u{2615} \"grün\"", "fn", "a\nb\\", "{x}"];
+    let mut world = World {
+        robots: Robots::side_by_side(0.0),
+        objects: Vec::new(),
+        unities: vec![(
+            format!("{}+fn", objects[0]),
+            vec![objects[0].to_owned(), "fn".to_owned()],
+        )],
+    };
+    let spots = [
+        "0.5;-0.3;0.05;0;0;0;1",
+        "0.5;0.3;0.05;0;0;0;1",
+        "0.6;0;0.05;0;0;0;1",
+        "0.4;0.1;0.05;0;0;0;1",
+        "0.4;-0.1;0.05;0;0;0;1",
+    ];
+    for (name, spot) in objects.iter().zip(spots) {
+        world
+            .objects
+            .push(((*name).to_owned(), Object::at(pose(spot))));
+    }
+    let detect = |name: &str, object: &str, key: &str| {
+        leaf(
+            "DetectObject",
+            name,
+            &[("object", object), ("pose", &format!("{{{key}}}"))],
+        )
+    };
+    let key = "k\"ey}";
+    let trees = vec![
+        PlanTree {
+            id: "Main".into(),
+            root: PlanNode::Sequence(vec![
+                PlanNode::SubTree("fn".into()),
+                PlanNode::SubTree("F n".into()),
+                PlanNode::SubTree("ünï \"cödé\"".into()),
+            ]),
+        },
+        PlanTree {
+            id: "fn".into(),
+            root: PlanNode::Sequence(vec![
+                detect(injection, injection, key),
+                PlanNode::Fallback(vec![
+                    leaf(
+                        "AtPose",
+                        "at\"); panic!(); //",
+                        &[("arm", "arm_x"), ("target", &format!("{{{key}}}"))],
+                    ),
+                    leaf(
+                        "ExecuteTrajectory",
+                        "go\n",
+                        &[
+                            ("arm", "arm_x"),
+                            ("target", &format!("{{{key}}}")),
+                            ("offset", "0;0;0.02;0;0;0;1"),
+                        ],
+                    ),
+                ]),
+                leaf("Grasp", "self", &[("arm", "arm_x"), ("object", injection)]),
+                leaf(
+                    "Release",
+                    "Self",
+                    &[("arm", "arm_x"), ("object", injection)],
+                ),
+            ]),
+        },
+        PlanTree {
+            id: "F n".into(),
+            root: PlanNode::Retry {
+                attempts: Some(2),
+                child: Box::new(PlanNode::Sequence(vec![leaf(
+                    "KeepGrasp",
+                    "crate",
+                    &[("arm", "arm_y"), ("object", "fn")],
+                )])),
+            },
+        },
+        PlanTree {
+            id: "ünï \"cödé\"".into(),
+            root: PlanNode::Fallback(vec![
+                leaf(
+                    "MotionPattern",
+                    "ρ",
+                    &[
+                        ("arm", "arm_y"),
+                        ("object", objects[1]),
+                        ("pattern", "wipe\"}"),
+                        ("reference", objects[3]),
+                    ],
+                ),
+                never("unused"),
+            ]),
+        },
+    ];
+    (validate(Plan { trees }).expect("valid"), world)
+}
+
+fn project(plan: &ValidPlan, world: &World, name: &str, stdlib: &str) -> Vec<(String, String)> {
+    duet_backends::rust::emit(
+        plan,
+        world,
+        &duet_backends::rust::RustOptions {
+            name: name.to_owned(),
+            source: format!("{name}\n// injected?"),
+            stdlib: duet_backends::rust::StdlibDependency::Path(stdlib.to_owned()),
+        },
+    )
+    .files
+}
+
+#[test]
+fn hostile_names_become_escaped_literals_and_valid_unique_identifiers() {
+    let (plan, world) = hostile();
+    let files = project(&plan, &world, "Ünsafe \"name\"; rm -rf /", "../std\"lib");
+    let again = project(&plan, &world, "Ünsafe \"name\"; rm -rf /", "../std\"lib");
+    assert_eq!(files, again, "the same bytes every time");
+    let file = |path: &str| {
+        files
+            .iter()
+            .find(|(p, _)| p == path)
+            .map(|(_, text)| text.as_str())
+            .expect(path)
+    };
+    let cargo = file("Cargo.toml");
+    assert!(
+        cargo.contains("name = \"duet-plan-nsafe-name-rm-rf\""),
+        "{cargo}"
+    );
+    assert!(cargo.contains("path = \"../std\\\"lib\""), "{cargo}");
+    assert!(!cargo.contains("\n// injected?"), "{cargo}");
+    let plan_rs = file("src/plan.rs");
+    for ident in [
+        "fn tree_fn(",
+        "fn tree_f_n(",
+        "fn tree__n___c_d__(",
+        "fn tree_main(",
+    ] {
+        assert!(plan_rs.contains(ident), "{ident} in\n{plan_rs}");
+    }
+    assert!(plan_rs.contains(r#"let node = "\"); std::process::exit(1); //";"#));
+    assert!(plan_rs.contains(r#"let node = "at\"); panic!(); //";"#));
+    assert!(plan_rs.contains(r#"let node = "go\n";"#));
+    assert!(plan_rs.contains(r#""{k\"ey}}""#), "{plan_rs}");
+    let mut used = Vec::new();
+    let idents: Vec<String> = ["a-b", "A b", "a_b", "self", "1st"]
+        .iter()
+        .map(|id| duet_backends::rust::tree_ident(id, &mut used))
+        .collect();
+    assert_eq!(
+        idents,
+        [
+            "tree_a_b",
+            "tree_a_b_2",
+            "tree_a_b_3",
+            "tree_self",
+            "tree_1st"
+        ]
+    );
+    let main_rs = file("src/main.rs");
+    assert!(
+        main_rs.contains(r#""tasse ☕ \"grün\"".to_owned()"#),
+        "{main_rs}"
+    );
+    assert!(main_rs.contains(r#""a\nb\\".to_owned()"#));
+    // No line of generated code starts with the injected text outside a string literal.
+    for (path, text) in &files {
+        for line in text.lines() {
+            let code = line.trim_start();
+            assert!(
+                !code.starts_with("std::process::exit") && !code.starts_with("panic!"),
+                "{path}: {line}"
+            );
+        }
+    }
+}
+
+/// Writes a generated project under the test's scratch folder, with the workspace's lock file
+/// so that it builds offline with the same dependencies, builds it in a target folder of its
+/// own (kept between runs, so only the first run compiles the dependencies) and runs it.
+fn build_and_run(name: &str, files: &[(String, String)]) -> (i32, String) {
+    let scratch = Path::new(env!("CARGO_TARGET_TMPDIR"));
+    let dir = scratch.join("generated_plans").join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(dir.join("src")).expect("mkdir");
+    for (path, text) in files {
+        std::fs::write(dir.join(path), text).expect("write");
+    }
+    std::fs::copy(root().join("Cargo.lock"), dir.join("Cargo.lock")).expect("lock file");
+    let target = scratch.join("generated_plans_target");
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let build = Command::new(&cargo)
+        .args(["build", "--offline", "--quiet", "--manifest-path"])
+        .arg(dir.join("Cargo.toml"))
+        .arg("--target-dir")
+        .arg(&target)
+        .env_remove("RUSTFLAGS")
+        .output()
+        .expect("cargo build");
+    assert!(
+        build.status.success(),
+        "{name} does not build:\n{}",
+        String::from_utf8_lossy(&build.stderr)
+    );
+    let package = duet_backends::rust::package_name(name);
+    let run = Command::new(target.join("debug").join(&package))
+        .output()
+        .expect("run the plan");
+    (
+        run.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&run.stdout).into_owned(),
+    )
+}
+
+#[test]
+fn generated_plans_build_and_print_what_the_interpreter_prints() {
+    let stdlib = root().join("stdlib").to_string_lossy().into_owned();
+    // A demonstration with every control node the lowering makes (a handover: parallel
+    // branches, a retry without limit, fallbacks).
+    let case = Case {
+        scenario: "handover",
+        noise: duet_synth::Noise::Mocap,
+        rate_hz: 60.0,
+        mirror: false,
+        seed: 1,
+    };
+    let analysed = run_case(&case, &AnalysisParams::default()).expect("generates");
+    let plan = plan_of(&analysed.sampled, &analysed.graphs).expect("a plan");
+    let world = simulate::world(
+        &analysed.sampled,
+        &analysed.graphs,
+        &default_robots(&analysed.sampled),
+    );
+    let (hostile_plan, hostile_world) = hostile();
+    for (name, plan, world) in [
+        ("handover", &plan, &world),
+        ("hostile", &hostile_plan, &hostile_world),
+    ] {
+        let interpreted = simulate::run(plan, world, Config::default());
+        let expected = support::report(&interpreted);
+        let (status, printed) = build_and_run(name, &project(plan, world, name, &stdlib));
+        assert_eq!(
+            printed, expected,
+            "{name}: the generated plan and the interpreter differ"
+        );
+        let success = interpreted.result == Ok(Status::Success);
+        assert_eq!(status, if success { 0 } else { 1 }, "{name}");
+    }
+}
+
+// ----- `duet simulate` -----
+
+#[test]
+fn duet_simulate_prints_the_replica_and_fails_with_its_cause() {
+    for demo in ["examples/demos/cups.csv", "examples/demos/tray.mcap"] {
+        let (status, stdout, stderr) = duet(&["simulate", demo]);
+        let errors: Vec<&str> = stderr
+            .lines()
+            .filter(|line| line.starts_with("error:"))
+            .collect();
+        insta::assert_snapshot!(
+            format!("simulate_{}", demo.replace(['/', '.'], "_")),
+            format!(
+                "$ duet simulate {demo}\nstatus {status}\n{stdout}{}",
+                errors.join("\n")
+            )
+        );
+        assert_eq!(status == 0, errors.is_empty(), "{demo}: {stderr}");
+    }
+}

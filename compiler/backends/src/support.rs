@@ -403,11 +403,11 @@ pub fn report(run: &Run) -> String {
             "failed: node '{}' in subtree '{}': {}",
             cause.node.escape_debug(),
             cause.tree.escape_debug(),
-            cause.why.escape_debug()
+            one_line(&cause.why)
         );
     }
     if let Err(stop) = &run.result {
-        let _ = writeln!(text, "{}", stop.to_string().escape_debug());
+        let _ = writeln!(text, "{}", one_line(&stop.to_string()));
     }
     let _ = writeln!(
         text,
@@ -428,4 +428,11 @@ pub fn report(run: &Run) -> String {
         let _ = writeln!(text, "  {:?} {}", name, pose_text(pose));
     }
     text
+}
+
+/// `text` with every control character a space, so that it stays on its line.
+fn one_line(text: &str) -> String {
+    text.chars()
+        .map(|c| if c.is_control() { ' ' } else { c })
+        .collect()
 }
