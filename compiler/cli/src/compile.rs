@@ -31,6 +31,8 @@ pub enum Emit {
     Bt,
     /// The plan's trees and the scene graphs at each unit's middle frame as Graphviz DOT.
     Dot,
+    /// The plan as a Cargo project that runs it on the runtime (`-o DIR`; see `simulate.rs`).
+    Rust,
 }
 
 /// Runs `duet compile`.
@@ -39,6 +41,9 @@ pub fn run(
     emit: Emit,
     output: Option<&std::path::Path>,
 ) -> Result<(), ReadError> {
+    if emit == Emit::Rust {
+        return crate::simulate::emit_rust(args, output, None);
+    }
     let mut progress = Stages::new(4);
     let loaded = load(args)?;
     progress.input(loaded.sampled.clock.frames, loaded.sampled.entities.len());
@@ -58,7 +63,7 @@ pub fn run(
         format!("{interactions} interactions in {runs} runs of identical scene graphs");
     let text = match emit {
         Emit::Scene => scene_json(&source, &scene, &loaded.sampled),
-        Emit::Timeline | Emit::Bt | Emit::Dot => {
+        Emit::Timeline | Emit::Bt | Emit::Dot | Emit::Rust => {
             let robots = loaded
                 .robots
                 .unwrap_or_else(|| default_robots(&loaded.sampled));

@@ -10,6 +10,7 @@ mod load;
 mod progress;
 mod report;
 mod score;
+mod simulate;
 mod synth;
 
 use std::process::ExitCode;
@@ -45,6 +46,17 @@ enum Command {
         /// Write here instead of standard output.
         #[arg(short = 'o', long = "output", value_name = "FILE")]
         output: Option<std::path::PathBuf>,
+        /// `--emit rust`: the path of duet-stdlib that the project depends on, written as given
+        /// (default: the stdlib this duet was built from, relative to the project's folder).
+        #[arg(long, value_name = "PATH")]
+        stdlib: Option<String>,
+    },
+    /// Compile a demonstration and run its plan on two simulated Pandas: per object the final
+    /// pose against the demonstration's, the robots' time against the human's, any safety
+    /// stop. Exit status 1 when the replica fails.
+    Simulate {
+        #[command(flatten)]
+        recording: RecordingArgs,
     },
     /// Draw what Duet saw and made of a recording as one self-contained HTML page: the
     /// segmentation (beside <stem>.truth.json when there is one), the evidence over time, the
@@ -123,9 +135,17 @@ fn main() -> ExitCode {
         Command::Inspect { recording, json } => inspect::run(recording, *json),
         Command::Compile {
             recording,
+            emit: compile::Emit::Rust,
+            output,
+            stdlib,
+        } => simulate::emit_rust(recording, output.as_deref(), stdlib.as_deref()),
+        Command::Compile {
+            recording,
             emit,
             output,
+            ..
         } => compile::run(recording, *emit, output.as_deref()),
+        Command::Simulate { recording } => simulate::run(recording),
         Command::Report { recording, output } => report::run(recording, output.as_deref()),
         Command::Catalog {
             emit: CatalogForm::BtcppModel,
