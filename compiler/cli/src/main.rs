@@ -4,7 +4,9 @@
 //! and sets the exit status (1 for bad input). The commands live in their own modules; all
 //! file IO of the program happens in [`load`] and in the commands' output code.
 
+mod check;
 mod compile;
+mod fmt;
 mod inspect;
 mod load;
 mod progress;
@@ -68,6 +70,12 @@ enum Command {
         #[arg(short = 'o', long = "output", value_name = "FILE")]
         output: Option<std::path::PathBuf>,
     },
+    /// Check task programs (`.duet`): syntax, names, types, arms, grasps. Exit status 1
+    /// on any error.
+    Check(check::CheckArgs),
+    /// Rewrite task programs in the canonical layout (`--check`: list the files that
+    /// would change, exit status 1).
+    Fmt(fmt::FmtArgs),
     /// Print the catalog of custom behaviour-tree nodes that Duet's plans use.
     Catalog {
         /// The form: a BehaviorTree.CPP v4 `<TreeNodesModel>` to check node registrations
@@ -147,6 +155,8 @@ fn main() -> ExitCode {
         } => compile::run(recording, *emit, output.as_deref()),
         Command::Simulate { recording } => simulate::run(recording),
         Command::Report { recording, output } => report::run(recording, output.as_deref()),
+        Command::Check(args) => return check::run(args),
+        Command::Fmt(args) => return fmt::run(args),
         Command::Catalog {
             emit: CatalogForm::BtcppModel,
         } => {
