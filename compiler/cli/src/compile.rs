@@ -136,20 +136,12 @@ pub fn run(
                     .expected("a demonstration that ends with both hands free"));
                 }
             }
-            if emit != Emit::Timeline {
-                let plan = duet_passes::lower_plan(&coordination, &scene, &loaded.sampled);
-                let plan = duet_backends::validate(plan).map_err(|error| {
-                    ReadError::new(
-                        &source,
-                        Place::File,
-                        format!("internal error: the plan is invalid: {error}"),
-                    )
-                })?;
-                if emit == Emit::Dot {
-                    duet_report::dot(Some(plan.plan()), &coordination, &scene, &loaded.sampled)
-                } else {
-                    duet_backends::btcpp::emit(&plan)
-                }
+            if emit == Emit::Dot {
+                let plan = demo_plan(&source, &coordination, &scene, &loaded.sampled)?;
+                duet_report::dot(Some(plan.plan()), &coordination, &scene, &loaded.sampled)
+            } else if emit == Emit::Bt {
+                let plan = demo_plan(&source, &coordination, &scene, &loaded.sampled)?;
+                duet_backends::btcpp::emit(&plan)
             } else {
                 timeline_json(&source, &coordination, &scene, &loaded.sampled)
             }
@@ -176,6 +168,26 @@ pub fn run(
         ))
     );
     Ok(())
+}
+
+/// The plan of a demonstration's units: lowered, its standard subtrees expanded from the DSL
+/// prelude, and checked against the catalog.
+pub fn demo_plan(
+    source: &str,
+    coordination: &duet_ir::Coordination,
+    scene: &SceneGraphs,
+    sampled: &SampledRecording,
+) -> Result<duet_backends::ValidPlan, ReadError> {
+    let internal = |error: String| {
+        ReadError::new(
+            source,
+            Place::File,
+            format!("internal error: the plan is invalid: {error}"),
+        )
+    };
+    let plan = duet_passes::lower_plan(coordination, scene, sampled);
+    let plan = duet_dsl::expand(plan).map_err(|error| internal(error.to_string()))?;
+    duet_backends::validate(plan).map_err(|error| internal(error.to_string()))
 }
 
 #[derive(Serialize)]
