@@ -154,3 +154,21 @@ fn the_formatter_lays_out_a_messy_file() {
         insta::assert_snapshot!(name.trim_end_matches(".duet"), formatted);
     }
 }
+
+#[test]
+fn the_book_s_first_example_is_a_program_that_checks() {
+    let chapter = read("book/src/dsl.md");
+    let start = chapter.find("```duet\n").expect("a duet block") + "```duet\n".len();
+    let end = start + chapter[start..].find("```").expect("its end");
+    let program = &chapter[start..end];
+    let checked = duet_dsl::check("book.duet", program, &mut duet_dsl::NoImports)
+        .unwrap_or_else(|report| panic!("{report}"));
+    duet_backends::validate(checked.into_plan()).expect("valid");
+    // Every block of the chapter that starts a tree parses.
+    for block in chapter.split("```duet\n").skip(1) {
+        let block = block.split("```").next().unwrap_or_default();
+        if block.starts_with("tree ") || block.starts_with("//") || block.starts_with("objects") {
+            duet_dsl::parse("book.duet", block).unwrap_or_else(|report| panic!("{report}"));
+        }
+    }
+}

@@ -40,7 +40,11 @@ fn exercise(text: &str) {
             let printed = duet_dsl::print(checked.plan());
             let again = duet_dsl::check("printed.duet", &printed, &mut duet_dsl::NoImports)
                 .map(|checked| checked.into_plan());
-            assert_eq!(again.ok().as_ref(), Some(checked.plan()), "{text}\n{printed}");
+            assert_eq!(
+                again.ok().as_ref(),
+                Some(checked.plan()),
+                "{text}\n{printed}"
+            );
         }
         Err(report) => {
             assert!(!report.render().is_empty());
@@ -71,9 +75,37 @@ fn mutated_files_give_a_plan_or_diagnostics() {
         (state >> 33) as usize
     };
     let pieces = [
-        "{", "}", "(", ")", ",", ":", "\"", "$", "//", "\n", "tree ", "run ", "retry ", "forever",
-        "parallel", "one_arm arm_x", "identity", "rpy(", "mm", "deg", "as ", "{k}", "-", "9e999",
-        "\\u{", "sequential {", "dominant", "reference", "Grasp(", "reach(", "é",
+        "{",
+        "}",
+        "(",
+        ")",
+        ",",
+        ":",
+        "\"",
+        "$",
+        "//",
+        "\n",
+        "tree ",
+        "run ",
+        "retry ",
+        "forever",
+        "parallel",
+        "one_arm arm_x",
+        "identity",
+        "rpy(",
+        "mm",
+        "deg",
+        "as ",
+        "{k}",
+        "-",
+        "9e999",
+        "\\u{",
+        "sequential {",
+        "dominant",
+        "reference",
+        "Grasp(",
+        "reach(",
+        "é",
     ];
     for text in corpus() {
         for _ in 0..40 {
@@ -122,7 +154,10 @@ fn long_inputs_take_linear_time() {
     let small = time(400).max(1e-4);
     let large = time(1600);
     // Four times the input, well under sixteen times the time.
-    assert!(large < small * 10.0, "{small} s for 400 units, {large} s for 1600");
+    assert!(
+        large < small * 10.0,
+        "{small} s for 400 units, {large} s for 1600"
+    );
     // Deep but allowed nesting, and a long line, are fine too.
     let deep = format!(
         "tree Main {}Grasp(arm: arm_x, object: cup) Release(arm: arm_x, object: cup){}\n",
