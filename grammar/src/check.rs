@@ -254,6 +254,7 @@ pub(crate) fn check_with_prelude(
 
     // Each definition's body, on its own, with its parameters' types.
     let mut lowerer = Lowerer::new(&library, tree_names.clone(), objects.clone(), false);
+    lowerer.strict = run_checks;
     for def in library
         .defs
         .iter()
@@ -282,6 +283,7 @@ pub(crate) fn check_with_prelude(
     // The plan, calls expanded, with the span of every node.
     let mut lowerer = Lowerer::new(&library, tree_names, objects, true);
     lowerer.quiet = true;
+    lowerer.strict = run_checks;
     let mut expanded = Vec::new();
     let mut spans = Vec::new();
     for (file, tree) in &trees {

@@ -159,6 +159,9 @@ pub(crate) struct Lowerer<'l> {
     pub expand: bool,
     /// Say nothing (the nodes were checked before).
     pub quiet: bool,
+    /// Also refuse what the IR can hold but BehaviorTree.CPP refuses: empty control nodes,
+    /// impossible success counts, zero attempts, zero timeouts.
+    pub strict: bool,
     pub diagnostics: Vec<Diagnostic<FileId>>,
     /// One span per plan node made, in pre-order.
     pub spans: Vec<(FileId, Span)>,
@@ -213,6 +216,7 @@ impl<'l> Lowerer<'l> {
             objects,
             expand,
             quiet: false,
+            strict: true,
             diagnostics: Vec::new(),
             spans: Vec::new(),
         }
@@ -251,7 +255,7 @@ impl<'l> Lowerer<'l> {
     }
 
     fn block(&mut self, block: &Block, ctx: &Ctx<'_>) -> Vec<PlanNode> {
-        if block.nodes.is_empty() {
+        if block.nodes.is_empty() && self.strict {
             self.err(
                 ctx,
                 block.span,
@@ -325,8 +329,11 @@ impl<'l> Lowerer<'l> {
                 let success = match success {
                     None => children.len(),
                     Some(number) => {
-                        let count = number.text.parse::<usize>().unwrap_or(usize::MAX);
-                        if count == 0 || count > children.len() {
+                        let parsed = number.text.parse::<usize>();
+                        let count = parsed.clone().unwrap_or(usize::MAX);
+                        if parsed.is_err()
+                            || (self.strict && (count == 0 || count > children.len()))
+                        {
                             self.err(
                                 ctx,
                                 number.span,
@@ -352,8 +359,8 @@ impl<'l> Lowerer<'l> {
                 let attempts = attempts
                     .as_ref()
                     .map(|number| match number.text.parse::<u32>() {
-                        Ok(n) if n > 0 => n,
-                        _ => {
+                        Ok(n) if n > 0 || !self.strict => n,
+                        Ok(_) | Err(_) => {
                             self.err(
                                 ctx,
                                 number.span,
@@ -389,7 +396,8 @@ impl<'l> Lowerer<'l> {
                     Some(factor) => {
                         let ms = amount.text.parse::<f64>().unwrap_or(f64::NAN) * factor;
                         let whole = ms.round();
-                        if !(ms.is_finite() && (1.0..1e15).contains(&whole))
+                        let least = if self.strict { 1.0 } else { 0.0 };
+                        if !(ms.is_finite() && (least..1e15).contains(&whole))
                             || (ms - whole).abs() > 1e-6 * ms.abs().max(1.0)
                         {
                             self.err(

@@ -154,6 +154,10 @@ pub fn import_xml(xml: &str) -> Result<Plan, XmlError> {
                 let name = element_name(&element);
                 match stack.last().map(|frame| &frame.open) {
                     None => {
+                        if name == "root" {
+                            open_element(&element, &name, &stack, seen_root, &mut main, line)?;
+                            return Err(bad(&name, "the document has no <BehaviorTree>".into()));
+                        }
                         return Err(bad(
                             &name,
                             "the document's root must be <root BTCPP_format=\"4\">".into(),
