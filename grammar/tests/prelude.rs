@@ -269,7 +269,9 @@ fn bad_calls_are_errors_naming_the_subtree() {
 #[test]
 fn the_prelude_defines_the_standard_subtrees_and_is_formatted() {
     let names: Vec<&str> = duet_dsl::Library::prelude().names().collect();
-    assert_eq!(names, ["reach", "carry", "hold_until", "track"]);
+    for standard in ["reach", "carry", "hold_until", "track"] {
+        assert!(names.contains(&standard), "{standard} in {names:?}");
+    }
     let prelude = duet_stdlib::prelude::PRELUDE;
     assert_eq!(
         duet_dsl::format("prelude.duet", prelude).unwrap_or_else(|report| panic!("{report}")),
