@@ -304,7 +304,10 @@ fn a_moving_reference_is_told_from_a_still_one() {
         }
         assert!(units > 0, "{scenario}: no sequential unit");
         if scenario == "pour" {
-            assert!(moving * 2 >= units, "{scenario}: {moving} of {units} moving");
+            assert!(
+                moving * 2 >= units,
+                "{scenario}: {moving} of {units} moving"
+            );
         } else {
             assert_eq!(moving, 0, "{scenario}: {moving} of {units} moving");
         }

@@ -66,23 +66,24 @@ fn replica_table() -> (usize, usize, String) {
 }
 
 /// What holds today: every failure names its cause, and no replica that succeeded before
-/// fails now (20 of 44 on this sweep). The bar, 95 %, is the ignored test below.
+/// fails now (28 of 44 on this sweep). The bar, 95 %, is the ignored test below.
 #[test]
 fn replicas_of_the_synthetic_set_name_their_causes_and_do_not_regress() {
     let (succeeded, cases, report) = replica_table();
     eprintln!("replicas: {succeeded} of {cases}\n{report}");
     assert!(
-        succeeded >= 20,
-        "{succeeded} of {cases} replicas succeed, fewer than the 20 of before:\n{report}"
+        succeeded >= 28,
+        "{succeeded} of {cases} replicas succeed, fewer than the 28 of before:\n{report}"
     );
 }
 
 /// The bar: replica success ≥ 95 % over the synthetic set. It fails today because of
-/// what the plans ask, not the simulator (book/src/simulate.md, "Replicas"): a placement on the
-/// untracked table has no move (tray, pour, stir, wipe), targets beyond the Panda's reach from
-/// the default bases (box_cotransport), carries and releases naming a unity while the arms hold
-/// its members (assembly, pour), a handover whose taker moves before the giver lets go
-/// (mirrored handover), stirring poses outside the joint limits (stir).
+/// what the plans ask, not the simulator (book/src/simulate.md, "Replicas"): carries naming a
+/// unity while each arm holds one member (assembly, the bottle and cup of pour, which the
+/// analysis joins into a unity while pouring), the two arms' links closer than 5 cm while
+/// pouring, stirring poses outside the joint limits (stir), and markerless noise at the
+/// tolerance (one profiles, one box, tray's jug). Fixed since it was written: placements on the
+/// untracked table (a `put`), the handover's order (releases open a unit), the default bases.
 /// `cargo test -p duet-cli --test simulate -- --ignored`
 #[test]
 #[ignore = "95 % needs the plan fixes listed in its doc comment (book/src/simulate.md)"]

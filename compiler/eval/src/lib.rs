@@ -378,7 +378,7 @@ pub fn score_coordination(analysed: &Analysed) -> duet_synth::score::Score {
             let kind = match (primitive.action, primitive.target) {
                 (duet_ir::Action::Grasp, _) => "grasp",
                 (duet_ir::Action::Release, _) => "release",
-                (duet_ir::Action::Move, Some(_)) => "place",
+                (duet_ir::Action::Move, Some(_)) | (duet_ir::Action::Place, _) => "place",
                 (duet_ir::Action::Move, None)
                 | (duet_ir::Action::KeepGrasp | duet_ir::Action::MotionPattern(_), _) => {
                     return None;

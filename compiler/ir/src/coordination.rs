@@ -99,6 +99,9 @@ pub enum Action {
     /// Move the hand (to grasp: θ is the hand in the object's frame) or the held object (to
     /// its target: θ is the object in the target's frame).
     Move,
+    /// Put the held object down at a pose of the fixed frame — on a surface no tracker sees,
+    /// the table: θ is the object's pose in the fixed frame.
+    Place,
     /// Close the gripper.
     Grasp,
     /// Open the gripper.
@@ -136,6 +139,7 @@ impl Action {
     pub fn as_str(self) -> &'static str {
         match self {
             Action::Move => "move",
+            Action::Place => "place",
             Action::Grasp => "grasp",
             Action::Release => "release",
             Action::KeepGrasp => "keep_grasp",

@@ -175,6 +175,17 @@ impl Lowering<'_> {
                     vec![self.move_to(arm, &target, &offset)]
                 }
             }
+            (Action::Place, _) => {
+                let offset = self.grasp[side].unwrap_or_else(Pose::identity);
+                vec![self.call(
+                    "put",
+                    vec![
+                        ("arm", literal(arm.as_str())),
+                        ("pose", literal(&pose_text(&primitive.pose))),
+                        ("offset", literal(&pose_text(&offset))),
+                    ],
+                )]
+            }
             (Action::Grasp, _) => vec![self.arm_leaf("Grasp", arm, &object)],
             (Action::Release, _) => vec![self.arm_leaf("Release", arm, &object)],
             (Action::KeepGrasp, _) => vec![self.arm_leaf("KeepGrasp", arm, &object)],
@@ -373,7 +384,30 @@ pub fn lower_plan(
         }
         let unit = &coordination.units[index];
         let id = format!("Unit{index}_{}", unit.mode.as_str());
-        let root = lowering.unit(coordination, index, &primitives);
+        // A unit begins with the releases that end the interactions before it: the giver of a
+        // handover lets go before the taker carries the object away, whatever the mode.
+        let (releases, actions): (Vec<&Primitive>, Vec<&Primitive>) = primitives
+            .into_iter()
+            .partition(|primitive| primitive.action == Action::Release);
+        let mut nodes = Vec::new();
+        for release in releases {
+            let arm = release.arm.unwrap_or(if release.hand == Side::Right {
+                Arm::X
+            } else {
+                Arm::Y
+            });
+            nodes.extend(lowering.primitive(release, arm));
+        }
+        if !actions.is_empty() {
+            match lowering.unit(coordination, index, &actions) {
+                PlanNode::Sequence(children) => nodes.extend(children),
+                body => nodes.push(body),
+            }
+        }
+        let root = match nodes.len() {
+            1 if !matches!(nodes[0], PlanNode::Leaf { .. }) => nodes.remove(0),
+            _ => PlanNode::Sequence(nodes),
+        };
         main.push(PlanNode::SubTree(id.clone()));
         trees.push(PlanTree { id, root });
     }

@@ -41,12 +41,22 @@ pub fn default_robots(sampled: &SampledRecording) -> Robots {
         })
         .fold(f64::INFINITY, f64::min);
     let z = if table.is_finite() { table } else { 0.0 };
-    let base = |y: f64| Pose::from_parts(Translation3::new(0.0, y, z), UnitQuaternion::identity());
+    let base = |y: f64| {
+        Pose::from_parts(
+            Translation3::new(DEFAULT_BASE_X, y, z),
+            UnitQuaternion::identity(),
+        )
+    };
     Robots {
         bases: [base(-0.4), base(0.4)],
         reach_m: PANDA_REACH_M,
     }
 }
+
+/// Where the default arms stand along the workspace's depth axis (m): 0.1 m in front of the
+/// demonstrator's position, so that a table 0.3–0.9 m deep is within the Panda's comfortable
+/// reach (the far edge at 0.8 m from the shoulder, the near edge beyond the base's footprint).
+pub const DEFAULT_BASE_X: f64 = 0.1;
 
 /// How far a Franka Panda reaches from its base (m).
 pub const PANDA_REACH_M: f64 = 0.855;
@@ -256,6 +266,12 @@ pub fn extract_primitives(
             });
         }
     }
+    primitives.extend(places_on_untracked_surfaces(
+        &primitives,
+        coordination,
+        scene,
+        sampled,
+    ));
     primitives.sort_by_key(|primitive| {
         (
             primitive.frame,
@@ -265,6 +281,87 @@ pub fn extract_primitives(
         )
     });
     primitives
+}
+
+/// How far a held object must have travelled since its grasp for its release, with no rest on
+/// a tracked object in between, to be a placement on an untracked surface (m).
+pub const PLACE_DISTANCE_M: f64 = 0.03;
+
+/// A hand that carried an object and lets it go without it having come to rest on anything
+/// tracked (a tray set on the table, a sponge put back) puts it down where it was let go: a
+/// `Place` at the object's pose in the fixed frame, in the unit before the release. Not when
+/// the other hand holds the object then (a handover, a carry together): it stays in that hand.
+fn places_on_untracked_surfaces(
+    primitives: &[Primitive],
+    coordination: &Coordination,
+    scene: &SceneGraphs,
+    sampled: &SampledRecording,
+) -> Vec<Primitive> {
+    let mut out = Vec::new();
+    let mut ordered: Vec<&Primitive> = primitives.iter().collect();
+    ordered.sort_by_key(|primitive| (primitive.frame, primitive.unit, primitive.action));
+    for (index, release) in ordered.iter().enumerate() {
+        if release.action != Action::Release || release.unit == 0 {
+            continue;
+        }
+        let hand = release.hand;
+        let earlier = &ordered[..index];
+        let Some(grasp) = earlier
+            .iter()
+            .rev()
+            .find(|p| p.hand == hand && p.action == Action::Grasp)
+        else {
+            continue;
+        };
+        let rested = earlier.iter().any(|p| {
+            p.hand == hand
+                && p.frame >= grasp.frame
+                && p.action == Action::Move
+                && p.target.is_some()
+        });
+        let held_by_other = coordination
+            .units
+            .get(release.unit - 1)
+            .and_then(|unit| side_object(unit, hand.other()))
+            .is_some_and(|other| same_grasp(other, release.object, scene));
+        let Some(id) = object_at(release.object, scene) else {
+            continue;
+        };
+        let track = &sampled.tracks[id.index()];
+        let last = release.frame.saturating_sub(1);
+        let (Some(start), Some(end)) = (track.pose(grasp.frame), track.pose(last)) else {
+            continue;
+        };
+        let travelled = (end.translation.vector - start.translation.vector).norm();
+        if rested || held_by_other || travelled < PLACE_DISTANCE_M {
+            continue;
+        }
+        // Where it was let go: the median position over the last 0.3 s (the object is at rest
+        // there, and the median keeps a noisy last sample out), the last orientation.
+        let settle = ((0.3 * sampled.clock.rate_hz).round() as usize).max(1);
+        let positions: Vec<Option<nalgebra::Vector3<f64>>> = (last.saturating_sub(settle)..=last)
+            .map(|k| track.pose(k).map(|pose| pose.translation.vector))
+            .collect();
+        let mut end = *end;
+        if let Some(position) = crate::interactions::signals::median_of(&positions) {
+            end.translation.vector = position;
+        }
+        let end = &end;
+        let unit = release.unit - 1;
+        out.push(Primitive {
+            unit,
+            frame: last.max(coordination.units[unit].start),
+            mode: coordination.units[unit].mode,
+            action: Action::Place,
+            hand,
+            arm: None,
+            object: release.object,
+            target: None,
+            pose: *end,
+            world: *end,
+        });
+    }
+    out
 }
 
 /// Gives every primitive an arm (see the module documentation). Returns a warning for every

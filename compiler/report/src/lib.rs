@@ -270,6 +270,7 @@ impl Page<'_> {
                 let marker = match primitive.action {
                     Action::Grasp => Marker::Grasp,
                     Action::Release => Marker::Release,
+                    Action::Place => Marker::Place,
                     Action::Move | Action::KeepGrasp | Action::MotionPattern(_) => continue,
                 };
                 markers.push((

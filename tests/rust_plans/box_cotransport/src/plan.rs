@@ -173,15 +173,15 @@ fn tree_unit3_one_arm(cx: &mut Cx) -> Tick {
     cx.enter("Unit3_one_arm");
     let status = 'sequence1: {
         let status = cx.leaf(|rt| {
-            let node = "KeepGrasp_box_11";
-            rt.keep_grasp(node, Arm::X, "box")
+            let node = "Release_box_11";
+            rt.release(node, Arm::Y, "box")
         })?;
         if status == Status::Failure {
             break 'sequence1 Status::Failure;
         }
         let status = cx.leaf(|rt| {
-            let node = "Release_box_12";
-            rt.release(node, Arm::Y, "box")
+            let node = "KeepGrasp_box_12";
+            rt.keep_grasp(node, Arm::X, "box")
         })?;
         if status == Status::Failure {
             break 'sequence1 Status::Failure;

@@ -312,15 +312,15 @@ fn tree_unit5_one_arm(cx: &mut Cx) -> Tick {
     cx.enter("Unit5_one_arm");
     let status = 'sequence1: {
         let status = cx.leaf(|rt| {
-            let node = "KeepGrasp_cup_18";
-            rt.keep_grasp(node, Arm::X, "cup")
+            let node = "Release_spoon_18";
+            rt.release(node, Arm::Y, "spoon")
         })?;
         if status == Status::Failure {
             break 'sequence1 Status::Failure;
         }
         let status = cx.leaf(|rt| {
-            let node = "Release_spoon_19";
-            rt.release(node, Arm::Y, "spoon")
+            let node = "KeepGrasp_cup_19";
+            rt.keep_grasp(node, Arm::X, "cup")
         })?;
         if status == Status::Failure {
             break 'sequence1 Status::Failure;

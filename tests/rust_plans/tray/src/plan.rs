@@ -78,6 +78,36 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
         if status == Status::Failure {
             break 'sequence1 Status::Failure;
         }
+        let status = 'sequence4: {
+            let status = 'fallback5: {
+                let status = cx.leaf(|rt| {
+                    let node = "AtPose_5";
+                    let target = rt.resolve_pose(node, "target", "0.582369;0.260755;0.809025;0.003464;0.018283;-0.022897;0.999565")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.230445;-0.001861;0.011068;0.011835;0.214811;-0.021654;0.976344")?;
+                    rt.at_pose(node, Arm::X, &target, &offset, 0.01)
+                })?;
+                if status == Status::Success {
+                    break 'fallback5 Status::Success;
+                }
+                let status = cx.leaf(|rt| {
+                    let node = "ExecuteTrajectory_6";
+                    let target = rt.resolve_pose(node, "target", "0.582369;0.260755;0.809025;0.003464;0.018283;-0.022897;0.999565")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.230445;-0.001861;0.011068;0.011835;0.214811;-0.021654;0.976344")?;
+                    rt.execute_trajectory(node, Arm::X, &target, &offset)
+                })?;
+                if status == Status::Success {
+                    break 'fallback5 Status::Success;
+                }
+                Status::Failure
+            };
+            if status == Status::Failure {
+                break 'sequence4 Status::Failure;
+            }
+            Status::Success
+        };
+        if status == Status::Failure {
+            break 'sequence1 Status::Failure;
+        }
         Status::Success
     };
     cx.leave();
@@ -89,7 +119,7 @@ fn tree_unit2_idle(cx: &mut Cx) -> Tick {
     cx.enter("Unit2_idle");
     let status = 'sequence1: {
         let status = cx.leaf(|rt| {
-            let node = "Release_jug_mug_tray_5";
+            let node = "Release_jug_mug_tray_7";
             rt.release(node, Arm::X, "jug+mug+tray")
         })?;
         if status == Status::Failure {
