@@ -178,6 +178,51 @@ fn every_tree_runs_in_behaviortree_cpp() {
             }
         }
     }
+    // The hand-written DSL programs (a file of subtrees alone has no tree to run).
+    let mut programs: Vec<PathBuf> = std::fs::read_dir(root().join("examples/dsl"))
+        .expect("DSL examples")
+        .flatten()
+        .map(|entry| entry.path())
+        .filter(|path| {
+            path.extension()
+                .is_some_and(|extension| extension == "duet")
+        })
+        .collect();
+    programs.sort();
+    for program in &programs {
+        let source = std::fs::read_to_string(program).expect("read the program");
+        if !source.contains("tree Main") {
+            continue;
+        }
+        let label = program
+            .file_name()
+            .map(|name| name.to_string_lossy().replace('.', "_"))
+            .unwrap_or_default();
+        let plan = scratch.join(format!("{label}.xml"));
+        let bt = duet(&[
+            "compile",
+            &program.to_string_lossy(),
+            "-o",
+            &plan.to_string_lossy(),
+        ]);
+        checked += 1;
+        if !bt.status.success() {
+            failures.push(format!("{label}: {}", String::from_utf8_lossy(&bt.stderr)));
+            continue;
+        }
+        let run = Command::new(&python)
+            .arg(root().join("tests/btcpp/check_tree.py"))
+            .arg(&plan)
+            .output()
+            .expect("run the harness");
+        if !run.status.success() {
+            failures.push(format!(
+                "{label}: {}{}",
+                String::from_utf8_lossy(&run.stdout),
+                String::from_utf8_lossy(&run.stderr)
+            ));
+        }
+    }
     let _ = std::fs::remove_dir_all(&scratch);
     assert!(
         failures.is_empty(),

@@ -697,3 +697,69 @@ fn behaviour_trees_of_the_demos() {
         insta::assert_snapshot!(format!("bt_{}", snapshot_name(&demo)), run.stdout);
     }
 }
+
+/// A demonstration's plan printed as a DSL program compiles back to the same behaviour tree,
+/// byte for byte; the tree read back from its XML prints the same program's expanded form,
+/// which compiles to the same tree again.
+#[test]
+fn plans_go_through_the_dsl_and_back_unchanged() {
+    let scratch = std::env::temp_dir().join(format!("duet-dsl-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&scratch).expect("scratch folder");
+    for demo in recordings("examples/demos") {
+        let name = snapshot_name(&demo);
+        let bt = duet(&["compile", &demo, "--emit", "bt"]);
+        assert_eq!(bt.status, 0, "{demo}: {}", bt.stderr);
+        let program = scratch.join(format!("{name}.duet"));
+        let program_text = program.to_string_lossy().into_owned();
+        let dsl = duet(&["compile", &demo, "--emit", "dsl", "-o", &program_text]);
+        assert_eq!(dsl.status, 0, "{demo}: {}", dsl.stderr);
+        let again = duet(&["compile", &program_text, "--emit", "bt"]);
+        assert_eq!(again.status, 0, "{demo} as DSL: {}", again.stderr);
+        assert_eq!(again.stdout, bt.stdout, "{demo}: DSL → XML differs");
+        let xml = scratch.join(format!("{name}.xml"));
+        std::fs::write(&xml, &bt.stdout).expect("write the tree");
+        let xml_text = xml.to_string_lossy().into_owned();
+        let imported = scratch.join(format!("{name}.imported.duet"));
+        let imported_text = imported.to_string_lossy().into_owned();
+        let back = duet(&["compile", &xml_text, "--emit", "dsl", "-o", &imported_text]);
+        assert_eq!(back.status, 0, "{demo}: XML → DSL: {}", back.stderr);
+        let round = duet(&["compile", &imported_text, "--emit", "bt"]);
+        assert_eq!(round.status, 0, "{demo}: imported DSL: {}", round.stderr);
+        assert_eq!(round.stdout, bt.stdout, "{demo}: XML → DSL → XML differs");
+    }
+    let _ = std::fs::remove_dir_all(&scratch);
+}
+
+#[test]
+fn plan_files_that_do_not_check_are_errors_naming_the_place() {
+    let run = duet(&[
+        "compile",
+        "tests/data/xml/bad_unknown_node.xml",
+        "--emit",
+        "dsl",
+    ]);
+    assert_eq!(run.status, 1);
+    insta::assert_snapshot!(
+        "compile_bad_unknown_node_xml",
+        format!("exit status {}\n--- stderr\n{}", run.status, run.stderr)
+    );
+    let run = duet(&["compile", "tests/data/dsl/bad_unknown_node.duet"]);
+    assert_eq!(run.status, 1, "{}", run.stderr);
+    assert!(
+        run.stderr.contains("bad_unknown_node.duet:"),
+        "names the file and place: {}",
+        run.stderr
+    );
+    let run = duet(&[
+        "compile",
+        "examples/dsl/pan_cover.duet",
+        "--emit",
+        "timeline",
+    ]);
+    assert_eq!(run.status, 1);
+    assert!(
+        run.stderr.contains("needs a demonstration"),
+        "{}",
+        run.stderr
+    );
+}

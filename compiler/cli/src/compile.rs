@@ -33,6 +33,9 @@ pub enum Emit {
     Dot,
     /// The plan as a Cargo project that runs it on the runtime (`-o DIR`; see `simulate.rs`).
     Rust,
+    /// The plan as a program of the task DSL (from a recording: with the prelude's standard
+    /// subtrees as calls).
+    Dsl,
 }
 
 /// Runs `duet compile`.
@@ -41,6 +44,9 @@ pub fn run(
     emit: Emit,
     output: Option<&std::path::Path>,
 ) -> Result<(), ReadError> {
+    if let Some(kind) = PlanFile::of(&args.path) {
+        return compile_plan_file(&args.path, kind, emit, output);
+    }
     if emit == Emit::Rust {
         return crate::simulate::emit_rust(args, output, None);
     }
@@ -63,7 +69,7 @@ pub fn run(
         format!("{interactions} interactions in {runs} runs of identical scene graphs");
     let text = match emit {
         Emit::Scene => scene_json(&source, &scene, &loaded.sampled),
-        Emit::Timeline | Emit::Bt | Emit::Dot | Emit::Rust => {
+        Emit::Timeline | Emit::Bt | Emit::Dot | Emit::Rust | Emit::Dsl => {
             let robots = loaded
                 .robots
                 .unwrap_or_else(|| default_robots(&loaded.sampled));
@@ -136,7 +142,13 @@ pub fn run(
                     .expected("a demonstration that ends with both hands free"));
                 }
             }
-            if emit == Emit::Dot {
+            if emit == Emit::Dsl {
+                duet_dsl::print(&duet_passes::lower_plan(
+                    &coordination,
+                    &scene,
+                    &loaded.sampled,
+                ))
+            } else if emit == Emit::Dot {
                 let plan = demo_plan(&source, &coordination, &scene, &loaded.sampled)?;
                 duet_report::dot(Some(plan.plan()), &coordination, &scene, &loaded.sampled)
             } else if emit == Emit::Bt {
@@ -148,6 +160,20 @@ pub fn run(
         }
     };
     progress.stage("writing");
+    write_output(output, &text)?;
+    progress.finish();
+    eprintln!(
+        "{source}: {summary}{}",
+        output.map_or(String::new(), |path| format!(
+            ", written to {}",
+            path.display()
+        ))
+    );
+    Ok(())
+}
+
+/// Writes `text` to `output`, or to standard output.
+fn write_output(output: Option<&std::path::Path>, text: &str) -> Result<(), ReadError> {
     match output {
         Some(path) => std::fs::write(path, &text).map_err(|error| {
             ReadError::new(
@@ -159,9 +185,85 @@ pub fn run(
         // A closed pipe (`duet compile x | head`) is not an error of the recording.
         None => drop(std::io::stdout().write_all(text.as_bytes())),
     }
-    progress.finish();
+    Ok(())
+}
+
+/// A plan given as a file rather than a recording.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum PlanFile {
+    /// A program of the task DSL (`.duet`).
+    Dsl,
+    /// A BehaviorTree.CPP v4 document (`.xml`) that uses the catalog's nodes.
+    Xml,
+}
+
+impl PlanFile {
+    fn of(path: &std::path::Path) -> Option<PlanFile> {
+        match path.extension().and_then(|extension| extension.to_str()) {
+            Some("duet") => Some(PlanFile::Dsl),
+            Some("xml") => Some(PlanFile::Xml),
+            _ => None,
+        }
+    }
+}
+
+/// `duet compile PLAN.duet|PLAN.xml`: the plan checked against the catalog, written as a
+/// behaviour tree (`--emit bt`) or a DSL program (`--emit dsl`). The other outputs need a
+/// demonstration.
+fn compile_plan_file(
+    path: &std::path::Path,
+    kind: PlanFile,
+    emit: Emit,
+    output: Option<&std::path::Path>,
+) -> Result<(), ReadError> {
+    let source = path.display().to_string();
+    let text = std::fs::read_to_string(path)
+        .map_err(|error| ReadError::new(&source, Place::File, format!("cannot read: {error}")))?;
+    let plan = match kind {
+        PlanFile::Dsl => {
+            duet_dsl::compile(&source, &text, &mut crate::check::load_import).map_err(
+                |rendered| {
+                    ReadError::new(
+                        &source,
+                        Place::File,
+                        format!("the program does not check:\n{}", rendered.trim_end()),
+                    )
+                },
+            )?
+        }
+        PlanFile::Xml => duet_dsl::import_xml(&text).map_err(|error| {
+            ReadError::new(
+                &source,
+                Place::Line(error.line as u64),
+                format!("<{}>: {}", error.node, error.problem),
+            )
+            .expected("a BehaviorTree.CPP v4 document that uses only those nodes (`duet catalog --emit btcpp-model` lists the catalog's ports)")
+        })?,
+    };
+    let plan = duet_backends::validate(plan).map_err(|error| {
+        ReadError::new(
+            &source,
+            Place::File,
+            format!("the plan is invalid: {error}"),
+        )
+    })?;
+    let text = match emit {
+        Emit::Bt => duet_backends::btcpp::emit(&plan),
+        Emit::Dsl => duet_dsl::print(plan.plan()),
+        Emit::Scene | Emit::Timeline | Emit::Dot | Emit::Rust => {
+            return Err(ReadError::new(
+                &source,
+                Place::File,
+                "this output needs a demonstration (its scene graphs, units and the world to seed a simulation from); a plan file gives only the plan",
+            )
+            .expected("--emit bt or --emit dsl for a plan file"));
+        }
+    };
+    write_output(output, &text)?;
+    let leaves = plan.plan().leaves().len();
     eprintln!(
-        "{source}: {summary}{}",
+        "{source}: {} trees, {leaves} leaves{}",
+        plan.plan().trees.len(),
         output.map_or(String::new(), |path| format!(
             ", written to {}",
             path.display()
