@@ -763,3 +763,25 @@ fn plan_files_that_do_not_check_are_errors_naming_the_place() {
         run.stderr
     );
 }
+
+/// A plan file simulates in the world of the demonstration given with `--demo`: the
+/// demonstration's plan printed as DSL replays exactly as the demonstration itself does.
+#[test]
+fn a_plan_file_simulates_in_the_world_of_a_demonstration() {
+    let scratch = std::env::temp_dir().join(format!("duet-dsl-sim-{}", std::process::id()));
+    std::fs::create_dir_all(&scratch).expect("scratch folder");
+    let demo = "examples/demos/cups.csv";
+    let program = scratch.join("cups.duet");
+    let program_text = program.to_string_lossy().into_owned();
+    let made = duet(&["compile", demo, "--emit", "dsl", "-o", &program_text]);
+    assert_eq!(made.status, 0, "{}", made.stderr);
+    let direct = duet(&["simulate", demo]);
+    let from_dsl = duet(&["simulate", &program_text, "--demo", demo]);
+    assert_eq!(direct.status, 0, "{}", direct.stderr);
+    assert_eq!(from_dsl.status, direct.status, "{}", from_dsl.stderr);
+    assert_eq!(from_dsl.stdout, direct.stdout);
+    let alone = duet(&["simulate", &program_text]);
+    assert_eq!(alone.status, 1);
+    assert!(alone.stderr.contains("--demo RECORDING"), "{}", alone.stderr);
+    let _ = std::fs::remove_dir_all(&scratch);
+}

@@ -48,7 +48,7 @@ pub fn run(
         return compile_plan_file(&args.path, kind, emit, output);
     }
     if emit == Emit::Rust {
-        return crate::simulate::emit_rust(args, output, None);
+        return crate::simulate::emit_rust(args, output, None, None);
     }
     let mut progress = Stages::new(4);
     let loaded = load(args)?;
@@ -190,7 +190,7 @@ fn write_output(output: Option<&std::path::Path>, text: &str) -> Result<(), Read
 
 /// A plan given as a file rather than a recording.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum PlanFile {
+pub enum PlanFile {
     /// A program of the task DSL (`.duet`).
     Dsl,
     /// A BehaviorTree.CPP v4 document (`.xml`) that uses the catalog's nodes.
@@ -198,7 +198,8 @@ enum PlanFile {
 }
 
 impl PlanFile {
-    fn of(path: &std::path::Path) -> Option<PlanFile> {
+    /// The kind of plan file `path` is, by its extension; `None` for a recording.
+    pub fn of(path: &std::path::Path) -> Option<PlanFile> {
         match path.extension().and_then(|extension| extension.to_str()) {
             Some("duet") => Some(PlanFile::Dsl),
             Some("xml") => Some(PlanFile::Xml),
@@ -207,15 +208,12 @@ impl PlanFile {
     }
 }
 
-/// `duet compile PLAN.duet|PLAN.xml`: the plan checked against the catalog, written as a
-/// behaviour tree (`--emit bt`) or a DSL program (`--emit dsl`). The other outputs need a
-/// demonstration.
-fn compile_plan_file(
+/// Reads a plan file — a DSL program (checked, its calls expanded) or a BehaviorTree.CPP XML
+/// document — and checks the plan against the catalog.
+pub fn read_plan_file(
     path: &std::path::Path,
     kind: PlanFile,
-    emit: Emit,
-    output: Option<&std::path::Path>,
-) -> Result<(), ReadError> {
+) -> Result<duet_backends::ValidPlan, ReadError> {
     let source = path.display().to_string();
     let text = std::fs::read_to_string(path)
         .map_err(|error| ReadError::new(&source, Place::File, format!("cannot read: {error}")))?;
@@ -240,13 +238,26 @@ fn compile_plan_file(
             .expected("a BehaviorTree.CPP v4 document that uses only those nodes (`duet catalog --emit btcpp-model` lists the catalog's ports)")
         })?,
     };
-    let plan = duet_backends::validate(plan).map_err(|error| {
+    duet_backends::validate(plan).map_err(|error| {
         ReadError::new(
             &source,
             Place::File,
             format!("the plan is invalid: {error}"),
         )
-    })?;
+    })
+}
+
+/// `duet compile PLAN.duet|PLAN.xml`: the plan checked against the catalog, written as a
+/// behaviour tree (`--emit bt`) or a DSL program (`--emit dsl`). The other outputs need a
+/// demonstration.
+fn compile_plan_file(
+    path: &std::path::Path,
+    kind: PlanFile,
+    emit: Emit,
+    output: Option<&std::path::Path>,
+) -> Result<(), ReadError> {
+    let source = path.display().to_string();
+    let plan = read_plan_file(path, kind)?;
     let text = match emit {
         Emit::Bt => duet_backends::btcpp::emit(&plan),
         Emit::Dsl => duet_dsl::print(plan.plan()),
@@ -254,9 +265,9 @@ fn compile_plan_file(
             return Err(ReadError::new(
                 &source,
                 Place::File,
-                "this output needs a demonstration (its scene graphs, units and the world to seed a simulation from); a plan file gives only the plan",
+                "this output needs a demonstration (its scene graphs and units); a plan file gives only the plan",
             )
-            .expected("--emit bt or --emit dsl for a plan file"));
+            .expected("--emit bt or --emit dsl for a plan file, or --emit rust with --demo RECORDING to seed the world from"));
         }
     };
     write_output(output, &text)?;

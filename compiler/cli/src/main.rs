@@ -52,6 +52,9 @@ enum Command {
         /// (default: the stdlib this duet was built from, relative to the project's folder).
         #[arg(long, value_name = "PATH")]
         stdlib: Option<String>,
+        /// `--emit rust` of a plan file: the demonstration whose world the project starts in.
+        #[arg(long, value_name = "RECORDING")]
+        demo: Option<std::path::PathBuf>,
     },
     /// Compile a demonstration and run its plan on two simulated Pandas: per object the final
     /// pose against the demonstration's, the robots' time against the human's, any safety
@@ -59,6 +62,10 @@ enum Command {
     Simulate {
         #[command(flatten)]
         recording: RecordingArgs,
+        /// For a plan file (`.duet`, `.xml`): the demonstration to seed the world from and to
+        /// compare the replica with.
+        #[arg(long, value_name = "RECORDING")]
+        demo: Option<std::path::PathBuf>,
     },
     /// Draw what Duet saw and made of a recording as one self-contained HTML page: the
     /// segmentation (beside <stem>.truth.json when there is one), the evidence over time, the
@@ -146,14 +153,20 @@ fn main() -> ExitCode {
             emit: compile::Emit::Rust,
             output,
             stdlib,
-        } => simulate::emit_rust(recording, output.as_deref(), stdlib.as_deref()),
+            demo,
+        } => simulate::emit_rust(
+            recording,
+            output.as_deref(),
+            stdlib.as_deref(),
+            demo.as_deref(),
+        ),
         Command::Compile {
             recording,
             emit,
             output,
             ..
         } => compile::run(recording, *emit, output.as_deref()),
-        Command::Simulate { recording } => simulate::run(recording),
+        Command::Simulate { recording, demo } => simulate::run(recording, demo.as_deref()),
         Command::Report { recording, output } => report::run(recording, output.as_deref()),
         Command::Check(args) => return check::run(args),
         Command::Fmt(args) => return fmt::run(args),

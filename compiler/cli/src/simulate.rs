@@ -86,9 +86,33 @@ pub fn simulate_plan(plan: &ValidPlan, demonstration: &Demonstration) -> Replica
     )
 }
 
+/// The demonstration to seed the world from and the plan to run: the demonstration's own, or
+/// a plan file (`.duet`, `.xml`) run in the world of `--demo RECORDING`.
+fn demonstration_and_plan(
+    args: &RecordingArgs,
+    demo: Option<&Path>,
+) -> Result<(Demonstration, ValidPlan), ReadError> {
+    let Some(kind) = crate::compile::PlanFile::of(&args.path) else {
+        return compile_demonstration(args);
+    };
+    let Some(demo) = demo else {
+        return Err(ReadError::new(
+            args.path.display().to_string(),
+            Place::File,
+            "a plan file needs a demonstration to seed the world from (where the objects and the arms start, where the objects should end)",
+        )
+        .expected("--demo RECORDING"));
+    };
+    let plan = crate::compile::read_plan_file(&args.path, kind)?;
+    let mut demo_args = args.clone();
+    demo_args.path = demo.to_path_buf();
+    let (demonstration, _) = compile_demonstration(&demo_args)?;
+    Ok((demonstration, plan))
+}
+
 /// Runs `duet simulate`: prints the replica; an error (exit status 1) when it fails.
-pub fn run(args: &RecordingArgs) -> Result<(), ReadError> {
-    let (demonstration, plan) = compile_demonstration(args)?;
+pub fn run(args: &RecordingArgs, demo: Option<&Path>) -> Result<(), ReadError> {
+    let (demonstration, plan) = demonstration_and_plan(args, demo)?;
     let replica = simulate_plan(&plan, &demonstration);
     let text = format!(
         "{}: the plan simulated on two Pandas\n{}",
@@ -124,6 +148,7 @@ pub fn emit_rust(
     args: &RecordingArgs,
     output: Option<&Path>,
     stdlib: Option<&str>,
+    demo: Option<&Path>,
 ) -> Result<(), ReadError> {
     let source = args.path.display().to_string();
     let Some(dir) = output else {
@@ -133,7 +158,7 @@ pub fn emit_rust(
             "--emit rust writes a Cargo project: give its folder with -o DIR",
         ));
     };
-    let (demonstration, plan) = compile_demonstration(args)?;
+    let (demonstration, plan) = demonstration_and_plan(args, demo)?;
     let write_error = |path: &Path, error: std::io::Error| {
         ReadError::new(
             path.display().to_string(),
