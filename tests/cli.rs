@@ -782,6 +782,10 @@ fn a_plan_file_simulates_in_the_world_of_a_demonstration() {
     assert_eq!(from_dsl.stdout, direct.stdout);
     let alone = duet(&["simulate", &program_text]);
     assert_eq!(alone.status, 1);
-    assert!(alone.stderr.contains("--demo RECORDING"), "{}", alone.stderr);
+    assert!(
+        alone.stderr.contains("--demo RECORDING"),
+        "{}",
+        alone.stderr
+    );
     let _ = std::fs::remove_dir_all(&scratch);
 }
