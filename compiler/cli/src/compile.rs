@@ -175,7 +175,7 @@ pub fn run(
 /// Writes `text` to `output`, or to standard output.
 fn write_output(output: Option<&std::path::Path>, text: &str) -> Result<(), ReadError> {
     match output {
-        Some(path) => std::fs::write(path, &text).map_err(|error| {
+        Some(path) => std::fs::write(path, text).map_err(|error| {
             ReadError::new(
                 path.display().to_string(),
                 Place::File,

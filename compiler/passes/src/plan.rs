@@ -399,9 +399,11 @@ pub fn lower_plan(
             nodes.extend(lowering.primitive(release, arm));
         }
         if !actions.is_empty() {
-            match lowering.unit(coordination, index, &actions) {
-                PlanNode::Sequence(children) => nodes.extend(children),
-                body => nodes.push(body),
+            let body = lowering.unit(coordination, index, &actions);
+            if let PlanNode::Sequence(children) = body {
+                nodes.extend(children);
+            } else {
+                nodes.push(body);
             }
         }
         let root = match nodes.len() {
