@@ -11,13 +11,14 @@ use std::time::Instant;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 /// Inputs shorter than this (frames × entities) compile too fast for a bar to help.
-const LONG_INPUT_SAMPLES: usize = 2_000_000;
+const LONG_INPUT_SAMPLES: usize = 500_000;
 
 /// A bar over a fixed list of stages; inert when stderr is not a terminal.
 pub struct Stages {
     bar: Option<ProgressBar>,
     started: Instant,
     frames: usize,
+    current: String,
 }
 
 impl Stages {
@@ -38,6 +39,7 @@ impl Stages {
             bar,
             started: Instant::now(),
             frames: 0,
+            current: "reading".into(),
         }
     }
 
@@ -56,12 +58,17 @@ impl Stages {
         let Some(bar) = &self.bar else { return };
         let elapsed = self.started.elapsed().as_secs_f64();
         let rate = if self.frames > 0 && elapsed > 0.0 {
-            format!(", {:.0} frames/s", self.frames as f64 / elapsed)
+            format!(
+                " ({} ran at {:.0} frames/s)",
+                self.current,
+                self.frames as f64 / elapsed
+            )
         } else {
             String::new()
         };
         bar.inc(1);
         bar.set_message(format!("{stage}{rate}"));
+        self.current = stage.to_owned();
         self.started = Instant::now();
     }
 

@@ -36,9 +36,13 @@ pub struct Demonstration {
 pub fn compile_demonstration(
     args: &RecordingArgs,
 ) -> Result<(Demonstration, ValidPlan), ReadError> {
+    let mut progress = crate::progress::Stages::new(3);
     let loaded = load(args)?;
+    progress.input(loaded.sampled.clock.frames, loaded.sampled.entities.len());
+    progress.stage("detecting interactions");
     let source = args.path.display().to_string();
     let scene = detect_interactions(&loaded.sampled, &loaded.analysis);
+    progress.stage("planning");
     if let Err(error) = duet_ir::validate_scene(&scene, &loaded.sampled) {
         return Err(ReadError::new(
             &source,
@@ -64,6 +68,7 @@ pub fn compile_demonstration(
         ));
     }
     let plan = crate::compile::demo_plan(&source, &coordination, &scene, &loaded.sampled)?;
+    progress.finish();
     Ok((
         Demonstration {
             source,
