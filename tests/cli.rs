@@ -789,3 +789,16 @@ fn a_plan_file_simulates_in_the_world_of_a_demonstration() {
     );
     let _ = std::fs::remove_dir_all(&scratch);
 }
+
+/// The book's chapter on the node catalog is what `duet catalog --emit markdown` prints, so it
+/// cannot drift from the catalog.
+#[test]
+fn the_books_catalog_chapter_is_the_catalog() {
+    let run = duet(&["catalog", "--emit", "markdown"]);
+    assert_eq!(run.status, 0, "{}", run.stderr);
+    let chapter = std::fs::read_to_string(root().join("book/src/catalog.md")).expect("the chapter");
+    assert_eq!(
+        chapter, run.stdout,
+        "book/src/catalog.md is stale: `duet catalog --emit markdown > book/src/catalog.md`"
+    );
+}

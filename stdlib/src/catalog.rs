@@ -327,6 +327,53 @@ pub fn btcpp_model() -> String {
     text
 }
 
+/// The catalog as a Markdown chapter: one section per node with its kind, description and a
+/// table of its ports. The book's chapter "The node catalog" is this text, checked by a test,
+/// so the book cannot drift from the catalog.
+pub fn markdown() -> String {
+    let mut text = String::from(
+        "# The node catalog\n\n\
+         Every custom node Duet's plans use, as `duet catalog --emit markdown` prints it from the\n\
+         catalog in `stdlib/src/catalog.rs` (the single source of truth for the XML, DSL and Rust\n\
+         backends; `duet catalog --emit btcpp-model` prints the same as a `<TreeNodesModel>`).\n\
+         Poses are text, `x;y;z;qx;qy;qz;qw` (metres, unit quaternion); in the DSL they are written\n\
+         in readable units (see \"The task DSL\").\n",
+    );
+    for node in NODES {
+        let kind = match node.kind {
+            Kind::Action => "action",
+            Kind::Condition => "condition",
+        };
+        text.push_str(&format!(
+            "\n## {}\n\n*{kind}* — {}.\n\n| port | direction | type | default | meaning |\n|---|---|---|---|---|\n",
+            node.id, node.description
+        ));
+        for port in node.ports {
+            let direction = match port.direction {
+                Direction::Input => "in",
+                Direction::Output => "out (a `{key}`)",
+            };
+            text.push_str(&format!(
+                "| `{}` | {direction} | `{}` | {} | {} |\n",
+                port.name,
+                port.kind.type_name(),
+                port.default
+                    .map_or_else(|| "—".to_owned(), |value| format!("`{value}`")),
+                port.description
+            ));
+        }
+    }
+    text.push_str(
+        "\n## The standard subtrees\n\n\
+         The prelude (`stdlib/prelude.duet`, embedded in `duet`): the subtrees every plan is built\n\
+         from, written once in the DSL. Plans from demonstrations call them and the DSL expands\n\
+         each call into its body before a backend sees the plan.\n\n```duet\n",
+    );
+    text.push_str(crate::prelude::PRELUDE.trim_end());
+    text.push_str("\n```\n");
+    text
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

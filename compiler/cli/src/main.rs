@@ -109,6 +109,8 @@ enum Command {
 enum CatalogForm {
     /// A BehaviorTree.CPP v4 document holding the `<TreeNodesModel>`.
     BtcppModel,
+    /// A Markdown chapter with one section per node (the book's "The node catalog").
+    Markdown,
 }
 
 /// How to find and read a recording; shared by every command that reads one.
@@ -170,12 +172,14 @@ fn main() -> ExitCode {
         Command::Report { recording, output } => report::run(recording, output.as_deref()),
         Command::Check(args) => return check::run(args),
         Command::Fmt(args) => return fmt::run(args),
-        Command::Catalog {
-            emit: CatalogForm::BtcppModel,
-        } => {
+        Command::Catalog { emit } => {
             use std::io::Write as _;
+            let text = match emit {
+                CatalogForm::BtcppModel => duet_stdlib::catalog::btcpp_model(),
+                CatalogForm::Markdown => duet_stdlib::catalog::markdown(),
+            };
             // A closed pipe is not an error of the catalog.
-            let _ = std::io::stdout().write_all(duet_stdlib::catalog::btcpp_model().as_bytes());
+            let _ = std::io::stdout().write_all(text.as_bytes());
             Ok(())
         }
         Command::Synth(args) => return synth::exit(synth::run(args)),
