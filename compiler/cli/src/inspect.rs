@@ -15,8 +15,12 @@ use crate::load::{Loaded, load};
 
 /// Runs `duet inspect`.
 pub fn run(args: &RecordingArgs, json: bool) -> Result<(), ReadError> {
+    let mut progress = crate::progress::Stages::new(2);
     let loaded = load(args)?;
+    progress.input(loaded.sampled.clock.frames, loaded.sampled.entities.len());
+    progress.stage("summarising");
     let summary = summarise(&loaded);
+    progress.finish();
     let text = if json {
         render_json(&summary)
     } else {
