@@ -16,7 +16,7 @@ use duet_passes::{default_robots, detect_interactions, plan_actions};
 use serde::Serialize;
 
 use crate::RecordingArgs;
-use crate::load::load;
+use crate::load::{Loaded, load};
 use crate::progress::Stages;
 
 /// What `duet compile` writes.
@@ -55,26 +55,15 @@ pub fn run(
     progress.input(loaded.sampled.clock.frames, loaded.sampled.entities.len());
     progress.stage("detecting interactions");
     let source = args.path.display().to_string();
-    let scene = detect_interactions(&loaded.sampled, &loaded.analysis);
+    let scene = scene_of(&source, &loaded)?;
     progress.stage("planning");
-    if let Err(error) = duet_ir::validate_scene(&scene, &loaded.sampled) {
-        return Err(ReadError::new(
-            &source,
-            Place::File,
-            format!("internal error: {error}"),
-        ));
-    }
     let (interactions, runs) = (scene.interactions.len(), scene.runs.len());
     let mut summary =
         format!("{interactions} interactions in {runs} runs of identical scene graphs");
     let text = match emit {
         Emit::Scene => scene_json(&source, &scene, &loaded.sampled),
         Emit::Timeline | Emit::Bt | Emit::Dot | Emit::Rust | Emit::Dsl => {
-            let robots = loaded
-                .robots
-                .unwrap_or_else(|| default_robots(&loaded.sampled));
-            let (coordination, warnings) =
-                plan_actions(&loaded.sampled, &scene, &loaded.plan, &robots);
+            let (coordination, _, warnings) = actions_of(&loaded, &scene);
             for warning in warnings {
                 eprintln!("warning: {}", warning.message);
             }
@@ -102,12 +91,7 @@ pub fn run(
                 coordination.primitives.len()
             );
             if matches!(emit, Emit::Bt | Emit::Dot) && coordination.primitives.is_empty() {
-                return Err(ReadError::new(
-                    &source,
-                    Place::File,
-                    "no hand grasps anything in the demonstration, so it yields no plan",
-                )
-                .expected("a recording in which a hand manipulates an object (see `duet compile --emit scene`)"));
+                return Err(no_plan(&source));
             }
             if matches!(emit, Emit::Bt | Emit::Dot)
                 && let Some(last) = coordination.units.last()
@@ -283,24 +267,63 @@ fn compile_plan_file(
     Ok(())
 }
 
-/// The plan of a demonstration's units: lowered, its standard subtrees expanded from the DSL
-/// prelude, and checked against the catalog.
+/// A demonstration's scene graphs, checked: where every command that analyses a recording
+/// starts.
+pub fn scene_of(source: &str, loaded: &Loaded) -> Result<SceneGraphs, ReadError> {
+    let scene = detect_interactions(&loaded.sampled, &loaded.analysis);
+    duet_ir::validate_scene(&scene, &loaded.sampled)
+        .map_err(|error| ReadError::new(source, Place::File, format!("internal error: {error}")))?;
+    Ok(scene)
+}
+
+/// A demonstration's units and primitives, allocated to the manifest's robots (or the default
+/// ones), with the robots and a warning for every pose no arm reaches.
+pub fn actions_of(
+    loaded: &Loaded,
+    scene: &SceneGraphs,
+) -> (
+    duet_ir::Coordination,
+    duet_ir::Robots,
+    Vec<duet_ir::Warning>,
+) {
+    let robots = loaded
+        .robots
+        .unwrap_or_else(|| default_robots(&loaded.sampled));
+    let (coordination, warnings) = plan_actions(&loaded.sampled, scene, &loaded.plan, &robots);
+    (coordination, robots, warnings)
+}
+
+/// The error of a demonstration in which nobody grasps anything.
+pub fn no_plan(source: &str) -> ReadError {
+    ReadError::new(
+        source,
+        Place::File,
+        "no hand grasps anything in the demonstration, so it yields no plan",
+    )
+    .expected("a recording in which a hand manipulates an object (see `duet compile --emit scene`)")
+}
+
+/// A lowered plan with its standard subtrees expanded from the DSL prelude, checked against
+/// the catalog; the problem as text.
+pub fn checked_plan(lowered: duet_ir::Plan) -> Result<duet_backends::ValidPlan, String> {
+    let plan = duet_dsl::expand(lowered).map_err(|error| error.to_string())?;
+    duet_backends::validate(plan).map_err(|error| error.to_string())
+}
+
+/// The plan of a demonstration's units: lowered, expanded and checked ([`checked_plan`]).
 pub fn demo_plan(
     source: &str,
     coordination: &duet_ir::Coordination,
     scene: &SceneGraphs,
     sampled: &SampledRecording,
 ) -> Result<duet_backends::ValidPlan, ReadError> {
-    let internal = |error: String| {
+    checked_plan(duet_passes::lower_plan(coordination, scene, sampled)).map_err(|error| {
         ReadError::new(
             source,
             Place::File,
             format!("internal error: the plan is invalid: {error}"),
         )
-    };
-    let plan = duet_passes::lower_plan(coordination, scene, sampled);
-    let plan = duet_dsl::expand(plan).map_err(|error| internal(error.to_string()))?;
-    duet_backends::validate(plan).map_err(|error| internal(error.to_string()))
+    })
 }
 
 #[derive(Serialize)]

@@ -10,7 +10,6 @@ use std::path::{Path, PathBuf};
 
 use duet_frontend::{Place, ReadError};
 use duet_ir::{Side, Warning};
-use duet_passes::{default_robots, detect_interactions, plan_actions};
 
 use crate::RecordingArgs;
 use crate::load::load;
@@ -23,19 +22,9 @@ pub fn run(args: &RecordingArgs, output: Option<&Path>) -> Result<(), ReadError>
     let source = args.path.display().to_string();
     progress.input(loaded.sampled.clock.frames, loaded.sampled.entities.len());
     progress.stage("detecting interactions");
-    let scene = detect_interactions(&loaded.sampled, &loaded.analysis);
-    if let Err(error) = duet_ir::validate_scene(&scene, &loaded.sampled) {
-        return Err(ReadError::new(
-            &source,
-            Place::File,
-            format!("internal error: {error}"),
-        ));
-    }
+    let scene = crate::compile::scene_of(&source, &loaded)?;
     progress.stage("planning");
-    let robots = loaded
-        .robots
-        .unwrap_or_else(|| default_robots(&loaded.sampled));
-    let (coordination, mut warnings) = plan_actions(&loaded.sampled, &scene, &loaded.plan, &robots);
+    let (coordination, _, mut warnings) = crate::compile::actions_of(&loaded, &scene);
 
     let mut plan_note = None;
     let mut plan = None;
@@ -54,19 +43,11 @@ pub fn run(args: &RecordingArgs, output: Option<&Path>) -> Result<(), ReadError>
                 }
             }
         }
-        // The DSL text is the plan as lowered, its standard subtrees still calls.
-        dsl = Some(duet_dsl::print(&duet_passes::lower_plan(
-            &coordination,
-            &scene,
-            &loaded.sampled,
-        )));
-        // The plan as `duet compile --emit bt` prints it: standard subtrees expanded, checked
-        // against the catalog.
+        // The DSL text is the plan as lowered, its standard subtrees still calls; the tree is
+        // the plan as `duet compile --emit bt` prints it.
         let lowered = duet_passes::lower_plan(&coordination, &scene, &loaded.sampled);
-        match duet_dsl::expand(lowered)
-            .map_err(|error| error.to_string())
-            .and_then(|plan| duet_backends::validate(plan).map_err(|error| error.to_string()))
-        {
+        dsl = Some(duet_dsl::print(&lowered));
+        match crate::compile::checked_plan(lowered) {
             Ok(valid) => plan = Some(valid.plan().clone()),
             Err(error) => plan_note = Some(format!("internal error: the plan is invalid: {error}")),
         }

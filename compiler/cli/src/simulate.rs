@@ -14,7 +14,6 @@ use duet_backends::rust::{RustOptions, StdlibDependency};
 use duet_backends::simulate::{Replica, replica_text, simulate_demonstration};
 use duet_frontend::{Place, ReadError};
 use duet_ir::{SampledRecording, SceneGraphs};
-use duet_passes::{default_robots, detect_interactions, plan_actions};
 use duet_stdlib::runtime::Config;
 
 use crate::RecordingArgs;
@@ -41,31 +40,14 @@ pub fn compile_demonstration(
     progress.input(loaded.sampled.clock.frames, loaded.sampled.entities.len());
     progress.stage("detecting interactions");
     let source = args.path.display().to_string();
-    let scene = detect_interactions(&loaded.sampled, &loaded.analysis);
+    let scene = crate::compile::scene_of(&source, &loaded)?;
     progress.stage("planning");
-    if let Err(error) = duet_ir::validate_scene(&scene, &loaded.sampled) {
-        return Err(ReadError::new(
-            &source,
-            Place::File,
-            format!("internal error: {error}"),
-        ));
-    }
-    let robots = loaded
-        .robots
-        .unwrap_or_else(|| default_robots(&loaded.sampled));
-    let (coordination, warnings) = plan_actions(&loaded.sampled, &scene, &loaded.plan, &robots);
+    let (coordination, robots, warnings) = crate::compile::actions_of(&loaded, &scene);
     for warning in warnings {
         eprintln!("warning: {}", warning.message);
     }
     if coordination.primitives.is_empty() {
-        return Err(ReadError::new(
-            &source,
-            Place::File,
-            "no hand grasps anything in the demonstration, so it yields no plan",
-        )
-        .expected(
-            "a recording in which a hand manipulates an object (see `duet compile --emit scene`)",
-        ));
+        return Err(crate::compile::no_plan(&source));
     }
     let plan = crate::compile::demo_plan(&source, &coordination, &scene, &loaded.sampled)?;
     progress.finish();

@@ -24,6 +24,7 @@ use duet_ir::{
 use nalgebra::Vector3;
 
 use crate::coordination::members;
+use crate::interactions::AnalysisParams;
 use crate::interactions::signals::running_median;
 
 /// Parameters of [`recognise_patterns`]; each can be overridden in the manifest's `[analysis]`
@@ -107,7 +108,7 @@ pub fn recognise_patterns(
     params: &PatternParams,
 ) -> Vec<Recognised> {
     let rate = sampled.clock.rate_hz;
-    let median = frames(params.pattern_median_s, rate) | 1;
+    let median = AnalysisParams::frames(params.pattern_median_s, rate) | 1;
     let mut found: Vec<Recognised> = Vec::new();
     for interaction in &scene.interactions {
         let InteractionKind::HandObject { hand, object } = interaction.kind else {
@@ -164,10 +165,6 @@ pub fn recognise_patterns(
     found
 }
 
-fn frames(seconds: f64, rate_hz: f64) -> usize {
-    ((seconds * rate_hz).round() as usize).max(1)
-}
-
 /// Stretches (relative to nothing: absolute frames) where the object is tipped far from its
 /// orientation at `start`.
 fn pours(
@@ -182,7 +179,7 @@ fn pours(
     };
     let up = grasped.rotation * Vector3::z();
     let limit = params.pour_tilt_deg.to_radians();
-    let hold = frames(params.pour_hold_s, rate_hz);
+    let hold = AnalysisParams::frames(params.pour_hold_s, rate_hz);
     let mut out: Vec<(usize, usize, Pattern)> = Vec::new();
     let mut run: Option<usize> = None;
     for k in start..=end {
@@ -213,7 +210,7 @@ fn oscillations(
     rate_hz: f64,
     params: &PatternParams,
 ) -> Vec<(usize, usize, Pattern)> {
-    let window = frames(params.oscillation_period_s, rate_hz);
+    let window = AnalysisParams::frames(params.oscillation_period_s, rate_hz);
     // Prefix sums of the observed positions for the centred moving average.
     let mut sum = vec![Vector3::zeros(); positions.len() + 1];
     let mut count = vec![0usize; positions.len() + 1];
@@ -223,7 +220,7 @@ fn oscillations(
     }
     // Band-pass: the mean over `pattern_smooth_s` (noise out) less the mean over the period
     // (carrying motion out).
-    let smooth = frames(params.pattern_smooth_s, rate_hz);
+    let smooth = AnalysisParams::frames(params.pattern_smooth_s, rate_hz);
     let mean = |k: usize, length: usize| {
         let half = length / 2;
         let (from, to) = (k.saturating_sub(half), (k + half + 1).min(positions.len()));
