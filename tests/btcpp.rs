@@ -41,11 +41,24 @@ fn duet(args: &[&str]) -> std::process::Output {
 }
 
 /// The rests the demonstration ends with, from the timeline's primitives, object by object:
-/// each object's last move with a target; a unity's move carries its members, except a member
-/// resting on another member, which keeps its place on it.
+/// each object's last move with a target, or `pose` when a placement in the fixed frame came
+/// after it; a unity's move carries its members, except a member resting on another member,
+/// which keeps its place on it.
 fn expected_rests(timeline: &serde_json::Value) -> serde_json::Value {
     let mut rests: std::collections::BTreeMap<String, String> = std::collections::BTreeMap::new();
     for primitive in timeline["primitives"].as_array().expect("primitives") {
+        if primitive["action"] == "place"
+            && let Some(object) = primitive["object"].as_str()
+        {
+            for member in object.split('+') {
+                let on_member = rests
+                    .get(member)
+                    .is_some_and(|support| object.split('+').any(|m| m == support));
+                if !on_member {
+                    rests.insert(member.to_owned(), "pose".to_owned());
+                }
+            }
+        }
         if primitive["action"] == "move"
             && let (Some(object), Some(target)) =
                 (primitive["object"].as_str(), primitive["target"].as_str())

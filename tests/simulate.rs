@@ -11,90 +11,141 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use duet_backends::simulate::{self, Replica};
+use duet_backends::simulate;
 use duet_backends::support::{self, World};
 use duet_backends::{ValidPlan, validate};
+use duet_eval::replica::{plan_of, replica_of};
 use duet_eval::{Case, run_case, sweep_at};
-use duet_ir::{Plan, PlanNode, PlanTree, PortValue, SampledRecording, SceneGraphs};
-use duet_passes::{AnalysisParams, PlanParams, default_robots, plan_actions};
+use duet_ir::{Plan, PlanNode, PlanTree, PortValue};
+use duet_passes::{AnalysisParams, GraspParams, PlanParams, default_robots, plan_actions};
 use duet_stdlib::runtime::{Config, Object, Pose, Robots, Status, parse_pose};
-
-/// The plan of a demonstration as the compiler makes it: lowered, expanded, validated.
-fn plan_of(sampled: &SampledRecording, scene: &SceneGraphs) -> Result<ValidPlan, String> {
-    let robots = default_robots(sampled);
-    let (coordination, _) = plan_actions(sampled, scene, &PlanParams::default(), &robots);
-    let plan = duet_passes::lower_plan(&coordination, scene, sampled);
-    let plan = duet_dsl::expand(plan).map_err(|error| error.to_string())?;
-    validate(plan).map_err(|error| error.to_string())
-}
-
-fn replica_of(case: &Case) -> Result<Replica, String> {
-    let analysed = run_case(case, &AnalysisParams::default())?;
-    let plan = plan_of(&analysed.sampled, &analysed.graphs)?;
-    let robots = default_robots(&analysed.sampled);
-    Ok(simulate::simulate_demonstration(
-        &plan,
-        &analysed.sampled,
-        &analysed.graphs,
-        &robots,
-        Config::default(),
-    ))
-}
 
 /// Every scenario × noise × mirror at 60 Hz, seed 1: (successes, cases, one line per failure).
 fn replica_table() -> (usize, usize, String) {
     let cases = sweep_at(&[1], &[60.0]);
-    let mut succeeded = 0;
-    let mut report = String::new();
-    for case in &cases {
-        match replica_of(case) {
-            Ok(replica) if replica.success() => succeeded += 1,
-            Ok(replica) => {
-                // A failed replica always says why.
-                assert!(!replica.failures.is_empty(), "{}", case.label());
-                assert!(replica.failures.iter().all(|f| !f.trim().is_empty()));
-                report.push_str(&format!(
-                    "{}: {}\n",
-                    case.label(),
-                    replica.failures.join("; ")
-                ));
-            }
-            Err(error) => report.push_str(&format!("{}: no plan: {error}\n", case.label())),
-        }
-    }
-    (succeeded, cases.len(), report)
-}
-
-/// What holds today: every failure names its cause, and no replica that succeeded before
-/// fails now (28 of 44 on this sweep). The bar, 95 %, is the ignored test below.
-#[test]
-fn replicas_of_the_synthetic_set_name_their_causes_and_do_not_regress() {
-    let (succeeded, cases, report) = replica_table();
-    eprintln!("replicas: {succeeded} of {cases}\n{report}");
+    let (succeeded, failures) =
+        duet_eval::replica::replica_table(&cases, &duet_passes::PlanParams::default());
+    // A failed replica always says why.
     assert!(
-        succeeded >= 28,
-        "{succeeded} of {cases} replicas succeed, fewer than the 28 of before:\n{report}"
+        failures
+            .iter()
+            .all(|f| !f.contains("failed without a cause")),
+        "{failures:#?}"
     );
+    (succeeded, cases.len(), failures.join("\n"))
 }
 
-/// The bar: replica success ≥ 95 % over the synthetic set. It fails today because of
-/// what the plans ask, not the simulator (book/src/simulate.md, "Replicas"): carries naming a
-/// unity while each arm holds one member (assembly, the bottle and cup of pour, which the
-/// analysis joins into a unity while pouring), the two arms' links closer than 5 cm while
-/// pouring, stirring poses outside the joint limits (stir), and markerless noise at the
-/// tolerance (one profiles, one box, tray's jug). Fixed since it was written: placements on the
-/// untracked table (a `put`), the handover's order (releases open a unit), the default bases.
-/// `cargo test -p duet-cli --test simulate -- --ignored`
+/// The bar: replica success ≥ 95 % over the synthetic set (every scenario × noise ×
+/// mirror at 60 Hz, seed 1), and every failure names its cause. The wider sweep (seeds 1–3 at
+/// 30, 60 and 120 Hz) is `cargo run --release -p duet-eval -- --replicas --seeds 3`.
 #[test]
-#[ignore = "95 % needs the plan fixes listed in its doc comment (book/src/simulate.md)"]
 fn replicas_of_the_synthetic_set_succeed() {
     let (succeeded, cases, report) = replica_table();
+    eprintln!("replicas: {succeeded} of {cases}\n{report}");
     let rate = succeeded as f64 / cases as f64;
     assert!(
         rate >= 0.95,
         "replica success {:.1} % < 95 %:\n{report}",
         rate * 100.0
     );
+}
+
+fn case(scenario: &'static str) -> Case {
+    Case {
+        scenario,
+        noise: duet_synth::Noise::Mocap,
+        rate_hz: 60.0,
+        mirror: false,
+        seed: 1,
+    }
+}
+
+/// The hand on the spoon tilted into the cup, copied as it is, brings the spoon arm through the
+/// cup arm: the compiler says so and the replica stops with the arms too close. Swung about its
+/// finger-pad line (the default), the grasp keeps the arms apart and the replica succeeds.
+#[test]
+fn a_grasp_that_brings_the_arms_together_is_swung() {
+    let stir = case("stir");
+    let unswung = PlanParams {
+        grasps: GraspParams {
+            max_swing_deg: 0.0,
+            ..GraspParams::default()
+        },
+        ..PlanParams::default()
+    };
+    let analysed = run_case(&stir, &AnalysisParams::default()).expect("generates");
+    let robots = default_robots(&analysed.sampled);
+    let (_, warnings) = plan_actions(&analysed.sampled, &analysed.graphs, &unswung, &robots);
+    assert!(
+        warnings.iter().any(|w| w.message.contains("the arms come")
+            && w.message.contains("grasp of spoon")
+            && w.message.contains("grasp of cup")),
+        "{warnings:?}"
+    );
+    let copied = replica_of(&stir, &unswung).expect("a plan");
+    assert!(
+        copied
+            .failures
+            .iter()
+            .any(|f| f.contains("arms would come")),
+        "{:?}",
+        copied.failures
+    );
+    let (_, warnings) = plan_actions(
+        &analysed.sampled,
+        &analysed.graphs,
+        &PlanParams::default(),
+        &robots,
+    );
+    assert!(warnings.is_empty(), "{warnings:?}");
+    let swung = replica_of(&stir, &PlanParams::default()).expect("a plan");
+    assert!(swung.success(), "{:?}", swung.failures);
+}
+
+/// Pouring into a cup the other hand lifts: the cup arm takes the cup and brings it where the
+/// demonstrator held it before the bottle comes (the grasps are a unit of their own), the
+/// bottle is put on the table after the pour and the cup back where it was let go.
+#[test]
+fn a_moving_reference_is_held_up_before_the_dominant_acts_on_it() {
+    let pour = case("pour");
+    let analysed = run_case(&pour, &AnalysisParams::default()).expect("generates");
+    let plan = plan_of(&analysed.sampled, &analysed.graphs).expect("a plan");
+    let ids: Vec<&str> = plan
+        .plan()
+        .trees
+        .iter()
+        .map(|tree| tree.id.as_str())
+        .collect();
+    let grasps = ids
+        .iter()
+        .position(|id| id.ends_with("_grasps_uncoordinated"))
+        .expect("a unit of the grasps");
+    assert!(ids[grasps + 1].ends_with("_sequential"), "{ids:?}");
+    fn walk<'a>(node: &'a PlanNode, found: &mut Vec<&'a str>) {
+        match node {
+            PlanNode::Leaf { id, .. } => found.push(id.as_str()),
+            PlanNode::Sequence(children)
+            | PlanNode::Fallback(children)
+            | PlanNode::Parallel { children, .. } => {
+                children.iter().for_each(|child| walk(child, found))
+            }
+            PlanNode::Retry { child, .. } | PlanNode::Timeout { child, .. } => walk(child, found),
+            PlanNode::SubTree(_) | PlanNode::Call { .. } => {}
+        }
+    }
+    fn leaves(tree: &PlanTree) -> Vec<&str> {
+        let mut found = Vec::new();
+        walk(&tree.root, &mut found);
+        found
+    }
+    // Both grasps, and the cup brought up by its arm (three motions: two reaches, one put),
+    // before the sequential unit.
+    let prepared = leaves(&plan.plan().trees[grasps]);
+    let count = |wanted: &str| prepared.iter().filter(|id| **id == wanted).count();
+    assert_eq!(count("Grasp"), 2, "{prepared:?}");
+    assert_eq!(count("ExecuteTrajectory"), 3, "{prepared:?}");
+    let replica = replica_of(&pour, &PlanParams::default()).expect("a plan");
+    assert!(replica.success(), "{:?}", replica.failures);
 }
 
 // ----- the interpreter's semantics, on a small world -----

@@ -209,7 +209,7 @@ pub const NODES: &[Node] = &[
     Node {
         id: "ExecCoordinatedTrajectory",
         kind: Kind::Action,
-        description: "Moves an object held by both arms to target × relative along one path, each arm keeping its grasp offset",
+        description: "Moves an object held by both arms (each the object or a part of an assembly) to target × relative along one path, each arm keeping its grasp offset",
         ports: &[
             input("arm_a", PortType::Arm, "one arm holding the object"),
             input("arm_b", PortType::Arm, "the other arm holding the object"),

@@ -515,6 +515,81 @@ fn a_carry_needs_both_arms_to_hold_the_object() {
     );
 }
 
+/// Two parts of an assembly, each held by one arm, and the assembly as one more object.
+fn assembly_held_by_its_parts(grouped: bool) -> Runtime {
+    let mut runtime = Runtime::simulated(Robots::side_by_side(0.0), Config::default());
+    runtime.add_object("joint", Object::at(at(0.55, 0.05, 0.1)));
+    runtime.add_object("profile", Object::at(at(0.55, -0.1, 0.1)));
+    runtime.add_object("joint+profile", Object::at(at(0.55, 0.05, 0.1)));
+    if grouped {
+        runtime.add_group("joint+profile", vec!["joint".into(), "profile".into()]);
+    }
+    for (arm, part, place) in [
+        (Arm::X, "profile", at(0.55, -0.1, 0.1)),
+        (Arm::Y, "joint", at(0.55, 0.05, 0.1)),
+    ] {
+        assert_eq!(
+            runtime.execute_trajectory("reach", arm, &place, &Pose::identity()),
+            Ok(Status::Success)
+        );
+        assert_eq!(runtime.grasp("grasp", arm, part, 30.0), Ok(Status::Success));
+    }
+    runtime
+}
+
+#[test]
+fn an_assembly_is_carried_by_its_parts() {
+    let mut runtime = assembly_held_by_its_parts(true);
+    let target = turned(0.5, 0.1, 0.25, 0.2);
+    assert_eq!(
+        runtime.exec_coordinated_trajectory(
+            "carry",
+            Arm::X,
+            Arm::Y,
+            "joint+profile",
+            &target,
+            &Pose::identity()
+        ),
+        Ok(Status::Success)
+    );
+    // The whole is at the target and each part moved with it, rigidly.
+    let whole = runtime.object_pose("joint+profile").unwrap();
+    assert!(
+        position_error(&whole, &target) < 1e-4,
+        "{}",
+        pose_text(&whole)
+    );
+    let joint = runtime.object_pose("joint").unwrap();
+    let profile = runtime.object_pose("profile").unwrap();
+    assert!(position_error(&joint, &target) < 1e-4);
+    let fitted = target * at(0.0, -0.15, 0.0);
+    assert!(
+        position_error(&profile, &fitted) < 1e-4,
+        "{}",
+        pose_text(&profile)
+    );
+    assert!(rotation_error(&profile, &fitted) < 1e-3);
+
+    // Without the group, neither arm holds what the carry names.
+    let mut apart = assembly_held_by_its_parts(false);
+    assert_eq!(
+        apart.exec_coordinated_trajectory(
+            "carry",
+            Arm::X,
+            Arm::Y,
+            "joint+profile",
+            &target,
+            &Pose::identity()
+        ),
+        Ok(Status::Failure)
+    );
+    assert!(
+        apart.log().last().unwrap().note.contains("holds neither"),
+        "{:?}",
+        apart.log().last()
+    );
+}
+
 #[test]
 fn each_arm_keeps_its_own_clock_until_they_sync() {
     let mut runtime = kitchen(Config::default());

@@ -132,32 +132,34 @@ fn a_coordinated_carry_is_rigid_at_every_sample() {
     assert!(slow.motions[0].duration_s() > 2.0 * x.duration_s());
 }
 
+/// An arm at y = `y` holding, from above with its TCP at the object's origin, an object at
+/// (0.5, y, 0.2).
+fn holding_from_above(y: f64) -> Result<(CarryArm, Pose), panda::Unreachable> {
+    let base = Pose::from_parts(Translation3::new(0.0, y, 0.0), UnitQuaternion::identity());
+    let down = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI);
+    let object = Pose::from_parts(Translation3::new(0.5, y, 0.2), UnitQuaternion::identity());
+    let start = panda::solve(
+        &(base.inverse() * object * Pose::from_parts(Translation3::identity(), down)),
+        &HOME,
+        &Limits::PANDA,
+        &IkParams::default(),
+    )?;
+    let offset = (base * panda::tcp(&start)).inverse() * object;
+    Ok((
+        CarryArm {
+            base,
+            start,
+            offset,
+        },
+        object,
+    ))
+}
+
 #[test]
 fn a_carry_out_of_reach_is_reported_where_it_leaves() {
     let limits = Limits::PANDA;
     let ik = IkParams::default();
-    let base = Pose::from_parts(
-        Translation3::new(0.0, -0.4, 0.0),
-        UnitQuaternion::identity(),
-    );
-    let down = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI);
-    let object = Pose::from_parts(
-        Translation3::new(0.5, -0.4, 0.2),
-        UnitQuaternion::identity(),
-    );
-    let start = panda::solve(
-        &(base.inverse() * object * Pose::from_parts(Translation3::identity(), down)),
-        &HOME,
-        &limits,
-        &ik,
-    )
-    .unwrap();
-    let offset = (base * panda::tcp(&start)).inverse() * object;
-    let arm = CarryArm {
-        base,
-        start,
-        offset,
-    };
+    let (arm, object) = holding_from_above(-0.4).unwrap();
     let far = Pose::from_parts(
         Translation3::new(1.6, -0.4, 0.2),
         UnitQuaternion::identity(),
@@ -172,4 +174,25 @@ fn a_carry_out_of_reach_is_reported_where_it_leaves() {
     };
     assert_eq!(arm, 0);
     assert!(at_fraction > 0.1 && at_fraction < 0.9, "{at_fraction}");
+}
+
+/// A carry of a fraction of a millimetre (the last nudge of an assembly onto its support)
+/// plans like any other and ends at its goal.
+#[test]
+fn a_sub_millimetre_carry_plans() {
+    let limits = Limits::PANDA;
+    let ik = IkParams::default();
+    let (arm, object) = holding_from_above(-0.3).unwrap();
+    // From a micrometre to a few millimetres.
+    for nudge in (0..60).map(|i| 1e-6 * 1.15f64.powi(i)) {
+        let goal = object
+            * Pose::from_parts(
+                Translation3::new(nudge, 0.0, 0.0),
+                UnitQuaternion::identity(),
+            );
+        let planned = trajectory::plan_carry(&object, &goal, &[arm, arm], &limits, &ik, 1.0, 0.004)
+            .unwrap_or_else(|error| panic!("a {nudge} m carry: {error:?}"));
+        let carried = arm.base * panda::tcp(&planned.motions[0].last()) * arm.offset;
+        assert!(position_error(&carried, &goal) < 1e-4);
+    }
 }

@@ -780,6 +780,11 @@ def main(argv):
     for thing, support in rests.items():
         if thing not in world.objects:
             problems.add(f"expect: {thing} is not an object of the plan")
+        elif support == "pose":
+            # Put down in the fixed frame (on the untracked table): any pose will do here.
+            if not str(world.location.get(thing)).startswith("pose("):
+                problems.add(f"expect: {thing} rests on {world.location.get(thing)}, "
+                             "expected a pose in the fixed frame")
         elif world.location.get(thing) != support:
             problems.add(f"expect: {thing} rests on {world.location.get(thing)}, expected {support}")
     if expect is not None:

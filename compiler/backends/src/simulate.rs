@@ -18,7 +18,7 @@
 //!   of the scene graphs manipulates) must end within [`POSITION_TOLERANCE_M`] and
 //!   [`ANGLE_TOLERANCE_RAD`] of where the demonstration left it (the position alone where the
 //!   recording has no orientation), with no safety stop and the plan succeeding. The
-//!   demonstration's final pose is smoothed over its last [`FINAL_WINDOW_S`] (median position,
+//!   demonstration's final pose is smoothed over its last [`REST_WINDOW_S`] (median position,
 //!   mean orientation): on markerless recordings even untouched objects jitter by 2 cm and 5°
 //!   between single samples.
 
@@ -29,7 +29,7 @@ use duet_stdlib::runtime::pose::{position_error, rotation_error};
 use duet_stdlib::runtime::{
     Config, HOME, Object, Pose, Robots, SafetyStop, Status, parse_pose, pose_text,
 };
-use nalgebra::{Quaternion, Translation3, UnitQuaternion, Vector4};
+use nalgebra::Translation3;
 
 use crate::ValidPlan;
 use crate::support::{Cx, Run, Tick, World};
@@ -40,8 +40,10 @@ pub const POSITION_TOLERANCE_M: f64 = 0.02;
 /// How far an object's orientation may end from the demonstration's (rad): 10°.
 pub const ANGLE_TOLERANCE_RAD: f64 = 10.0 * std::f64::consts::PI / 180.0;
 
-/// The demonstration's final pose of an object is smoothed over this last stretch (s).
-pub const FINAL_WINDOW_S: f64 = 0.5;
+/// The demonstration's first and final poses of an object are smoothed over at most this
+/// stretch of its rest before the first and after the last touch (s): a markerless tracker
+/// drifts with a correlation time of tenths of a second, so a short window keeps its error.
+pub const REST_WINDOW_S: f64 = 1.5;
 
 /// A pose as the plan's text form would carry it (1 µm, 1e-6 of the quaternion).
 fn rounded(pose: &Pose) -> Pose {
@@ -190,7 +192,7 @@ fn node(cx: &mut Cx, trees: &[duet_ir::PlanTree], plan_node: &PlanNode) -> Tick 
 pub struct ObjectCheck {
     /// Its name.
     pub name: String,
-    /// Where the demonstration left it (smoothed over its last [`FINAL_WINDOW_S`]).
+    /// Where the demonstration left it (smoothed over its last [`REST_WINDOW_S`]).
     pub demonstrated: Pose,
     /// Where the simulation left it (`None`: the simulation had no such object).
     pub simulated: Option<Pose>,
@@ -255,20 +257,31 @@ pub fn manipulated(scene: &SceneGraphs) -> Vec<duet_ir::EntityId> {
     ids
 }
 
-/// Where the demonstration leaves an entity: over the observed frames of its last
-/// [`FINAL_WINDOW_S`] (or its last observed frame when none is in that window), the median of
-/// each coordinate and the mean orientation (quaternions turned to the last one's hemisphere,
-/// averaged, normalised).
-pub fn final_pose(sampled: &SampledRecording, entity: duet_ir::EntityId) -> Option<Pose> {
+/// Where the demonstration leaves an entity: over the observed frames of its final rest (after
+/// the last hand–object interaction that manipulates it, at most the last [`REST_WINDOW_S`]),
+/// or its last observed frame when none is in that stretch, the median of each coordinate and
+/// the mean orientation.
+pub fn final_pose(
+    sampled: &SampledRecording,
+    scene: &SceneGraphs,
+    entity: duet_ir::EntityId,
+) -> Option<Pose> {
     let track = sampled.tracks.get(entity.index())?;
     let frames = sampled.clock.frames.min(track.poses.len());
     let last = (0..frames).rev().find(|&k| track.pose(k).is_some())?;
-    let from = frames.saturating_sub(window_frames(sampled)).min(last);
+    let released = touches(scene, entity)
+        .map(|interaction| interaction.end)
+        .max()
+        .unwrap_or(0);
+    let from = frames
+        .saturating_sub(window_frames(sampled))
+        .max(released)
+        .min(last);
     smoothed(track, from..frames)
 }
 
 /// Where the demonstration has an entity at its start, smoothed like [`final_pose`]: over the
-/// observed frames of its first [`FINAL_WINDOW_S`], but never into the first hand–object
+/// observed frames of its first [`REST_WINDOW_S`], but never into the first hand–object
 /// interaction that manipulates it.
 pub fn first_pose(
     sampled: &SampledRecording,
@@ -278,20 +291,7 @@ pub fn first_pose(
     let track = sampled.tracks.get(entity.index())?;
     let frames = sampled.clock.frames.min(track.poses.len());
     let first = (0..frames).find(|&k| track.pose(k).is_some())?;
-    let touched = scene
-        .interactions
-        .iter()
-        .filter(|interaction| match interaction.kind {
-            InteractionKind::HandObject { object, .. } => match object {
-                Node::Object(id) => id == entity,
-                Node::Unity(unity) => scene
-                    .unities
-                    .get(unity.0 as usize)
-                    .is_some_and(|unity| unity.members.contains(&entity)),
-                Node::Hand(_) => false,
-            },
-            InteractionKind::ObjectObject { .. } => false,
-        })
+    let touched = touches(scene, entity)
         .map(|interaction| interaction.start)
         .min()
         .unwrap_or(frames);
@@ -302,8 +302,29 @@ pub fn first_pose(
     smoothed(track, first..to)
 }
 
+/// The hand–object interactions that manipulate `entity` (alone or in a unity).
+fn touches(
+    scene: &SceneGraphs,
+    entity: duet_ir::EntityId,
+) -> impl Iterator<Item = &duet_ir::Interaction> {
+    scene
+        .interactions
+        .iter()
+        .filter(move |interaction| match interaction.kind {
+            InteractionKind::HandObject { object, .. } => match object {
+                Node::Object(id) => id == entity,
+                Node::Unity(unity) => scene
+                    .unities
+                    .get(unity.0 as usize)
+                    .is_some_and(|unity| unity.members.contains(&entity)),
+                Node::Hand(_) => false,
+            },
+            InteractionKind::ObjectObject { .. } => false,
+        })
+}
+
 fn window_frames(sampled: &SampledRecording) -> usize {
-    let frames = (FINAL_WINDOW_S * sampled.clock.rate_hz).round();
+    let frames = (REST_WINDOW_S * sampled.clock.rate_hz).round();
     if frames.is_finite() && frames >= 1.0 {
         frames as usize
     } else {
@@ -327,17 +348,7 @@ fn smoothed(track: &duet_ir::SampledTrack, frames: std::ops::Range<usize>) -> Op
             (values[n / 2 - 1] + values[n / 2]) / 2.0
         }
     };
-    let reference = poses.last()?.rotation.quaternion().coords;
-    let mut sum = Vector4::zeros();
-    for pose in &poses {
-        let q = pose.rotation.quaternion().coords;
-        sum += if q.dot(&reference) < 0.0 { -q } else { q };
-    }
-    let rotation = if sum.norm() > 1e-9 {
-        UnitQuaternion::from_quaternion(Quaternion::from(sum))
-    } else {
-        poses.last()?.rotation
-    };
+    let rotation = duet_ir::mean_rotation(poses.iter().map(|pose| pose.rotation))?;
     Some(Pose::from_parts(
         Translation3::new(median(0), median(1), median(2)),
         rotation,
@@ -365,7 +376,7 @@ pub fn check_replica(run: Run, sampled: &SampledRecording, scene: &SceneGraphs) 
         let Some(entity) = sampled.entities.get(id.index()) else {
             continue;
         };
-        let Some(demonstrated) = final_pose(sampled, id) else {
+        let Some(demonstrated) = final_pose(sampled, scene, id) else {
             continue;
         };
         let simulated = run.summary.objects.get(&entity.name).copied();

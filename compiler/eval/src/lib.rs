@@ -6,6 +6,8 @@
 //! accuracy tables and the accuracy tests (`tests/accuracy.rs`) are both made from here, so
 //! the figures printed and the bars enforced cannot drift apart.
 
+pub mod replica;
+
 use duet_ir::{InteractionKind, Node, SampledRecording, SceneGraphs, Side};
 use duet_passes::{AnalysisParams, ConditioningParams, condition, detect_interactions};
 use duet_synth::truth::{Side as TruthSide, Truth};

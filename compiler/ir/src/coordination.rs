@@ -169,7 +169,7 @@ pub struct Primitive {
     pub target: Option<Node>,
     /// θ: a relative pose (see [`Action::Move`]); identity for grasp, release, keep grasp.
     pub pose: crate::recording::Pose,
-    /// Where the action happens in the fixed frame (the hand at the grasp, the object at the
-    /// target), for reachability.
+    /// Where the action happens in the fixed frame, for reachability: where the hand is (at
+    /// the grasp, at the rest on the target), else where the object is.
     pub world: crate::recording::Pose,
 }

@@ -23,7 +23,7 @@ pub use coordination::{
 pub use plan::{Plan, PlanNode, PlanTree, PortValue, leaf_name, parse_pose_text, pose_text};
 pub use recording::{
     Entity, EntityId, Pose, Recording, RecordingBuilder, Role, SourceFormat, TimeSource, Track,
-    Warning,
+    Warning, mean_rotation,
 };
 pub use sampled::{
     Clock, ConditioningReport, EntityConditioning, Gap, RateOrigin, SampledRecording, SampledTrack,

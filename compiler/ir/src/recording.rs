@@ -12,6 +12,23 @@ use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 /// A rigid-body pose in the recording's fixed frame: metres and a unit quaternion.
 pub type Pose = Isometry3<f64>;
 
+/// The mean of rotations: the quaternions turned into the first one's hemisphere, summed and
+/// normalised (the chordal mean, accurate for rotations within tens of degrees of each other,
+/// which is what noise about one orientation gives). `None` for no rotations, or when they
+/// cancel out.
+pub fn mean_rotation(
+    rotations: impl IntoIterator<Item = UnitQuaternion<f64>>,
+) -> Option<UnitQuaternion<f64>> {
+    let mut rotations = rotations.into_iter();
+    let first = rotations.next()?.into_inner().coords;
+    let mut sum = first;
+    for rotation in rotations {
+        let q = rotation.into_inner().coords;
+        sum += if q.dot(&first) < 0.0 { -q } else { q };
+    }
+    (sum.norm() > 1e-9).then(|| UnitQuaternion::from_quaternion(nalgebra::Quaternion::from(sum)))
+}
+
 /// Index of an entity in [`Recording::entities`] (and of its track).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub struct EntityId(pub u32);

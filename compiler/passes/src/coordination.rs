@@ -336,28 +336,44 @@ fn extend_sequential(
 /// An assembly is sequential before it is synchronous: where the two hands' objects become
 /// one unity (uncoordinated, then synchronous on a unity holding both), the approach before
 /// is sequential, the dominant object the one whose hand's motion carries more information
-/// over it.
+/// over it. Between the two there may be a flicker shorter than `min_unit_s` (one hand's
+/// graph sees the unity a few frames before the other's): it is part of the approach.
 fn assembly_approaches(
     labels: &mut [Label],
     sampled: &SampledRecording,
     scene: &SceneGraphs,
     params: &CoordinationParams,
 ) {
+    let flicker = ((params.min_unit_s * scene.rate_hz).round() as usize).max(1);
     for k in 1..labels.len() {
-        let (before, after) = (labels[k - 1], labels[k]);
-        let (Some(r), Some(l), Some(joined)) = (before.right, before.left, after.right) else {
-            continue;
-        };
-        if before.mode != Mode::Uncoordinated || after.mode != Mode::Synchronous {
+        let after = labels[k];
+        let Some(joined) = after.right else { continue };
+        if after.mode != Mode::Synchronous || labels[k - 1].mode == Mode::Synchronous {
             continue;
         }
         let united = members(joined, scene);
-        if !(members(r, scene).iter().all(|m| united.contains(m))
-            && members(l, scene).iter().all(|m| united.contains(m)))
-        {
+        let parts_of = |label: &Label| match (label.right, label.left) {
+            (Some(r), Some(l))
+                if label.mode == Mode::Uncoordinated
+                    && members(r, scene).iter().all(|m| united.contains(m))
+                    && members(l, scene).iter().all(|m| united.contains(m)) =>
+            {
+                Some((r, l))
+            }
+            _ => None,
+        };
+        // The last uncoordinated frame on the two parts, at most a flicker before `k`.
+        let Some(last) = (k.saturating_sub(flicker + 1)..k)
+            .rev()
+            .find(|&j| parts_of(&labels[j]).is_some())
+        else {
             continue;
-        }
-        let mut start = k;
+        };
+        let before = labels[last];
+        let Some((r, l)) = parts_of(&before) else {
+            continue;
+        };
+        let mut start = last + 1;
         while start > 0
             && labels[start - 1] == before
             && distance(r, l, start - 1, sampled, scene)
@@ -365,16 +381,20 @@ fn assembly_approaches(
         {
             start -= 1;
         }
-        if start == k {
+        if start == last + 1 {
             continue;
         }
         let right_mi = mean_mi(&scene.series, Side::Right, &members(r, scene), start, k);
         let left_mi = mean_mi(&scene.series, Side::Left, &members(l, scene), start, k);
         let (dominant, reference) = if right_mi >= left_mi { (r, l) } else { (l, r) };
         for label in &mut labels[start..k] {
-            label.mode = Mode::Sequential;
-            label.dominant = Some(dominant);
-            label.reference = Some(reference);
+            *label = Label {
+                mode: Mode::Sequential,
+                right: Some(r),
+                left: Some(l),
+                dominant: Some(dominant),
+                reference: Some(reference),
+            };
         }
     }
 }

@@ -1,7 +1,9 @@
 //! Duet's passes: plain functions from one IR to the next, named by what they compute.
 //!
 //! Architecture invariant: passes see only the IR (`duet-ir`) and do no IO (this crate's
-//! `clippy.toml` forbids it). Each pass's output can be checked with `duet_ir::validate_*`.
+//! `clippy.toml` forbids it). The one other crate they use is `duet-stdlib`'s robot model
+//! (the Panda's kinematics and limits), so that the compiler and the runtime agree on what an
+//! arm can reach. Each pass's output can be checked with `duet_ir::validate_*`.
 
 /// Declares the manifest names of a parameter struct's `f64` fields once, for its `set`, `get`
 /// and `NAMES`.
@@ -35,6 +37,7 @@ macro_rules! named_parameters {
 
 pub mod condition;
 pub mod coordination;
+pub mod grasps;
 pub mod interactions;
 pub mod patterns;
 pub mod plan;
@@ -43,19 +46,22 @@ pub mod primitives;
 pub use condition::{ConditioningParams, condition};
 pub use coordination::{CoordinationParams, infer_coordination};
 pub use duet_ir::pose_text;
+pub use grasps::{GraspParams, retarget_grasps};
 pub use interactions::{AnalysisParams, detect_interactions};
 pub use patterns::{PatternParams, recognise_patterns};
 pub use plan::lower_plan;
 pub use primitives::{PANDA_REACH_M, allocate_arms, default_robots, extract_primitives};
 
-/// Parameters of the passes after interaction detection: coordination and motion patterns.
-/// Every one can be overridden in the manifest's `[analysis]` table.
+/// Parameters of the passes after interaction detection: coordination, motion patterns and
+/// grasp retargeting. Every one can be overridden in the manifest's `[analysis]` table.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct PlanParams {
     /// Segmentation into units.
     pub coordination: CoordinationParams,
     /// Recognition of learned motions.
     pub patterns: PatternParams,
+    /// Retargeting of human grasps to the Franka Hand.
+    pub grasps: GraspParams,
 }
 
 impl PlanParams {
@@ -64,12 +70,15 @@ impl PlanParams {
         CoordinationParams::NAMES
             .iter()
             .chain(PatternParams::NAMES)
+            .chain(GraspParams::NAMES)
             .copied()
     }
 
     /// Sets the parameter `name`; `false` when there is no such parameter.
     pub fn set(&mut self, name: &str, value: f64) -> bool {
-        self.coordination.set(name, value) || self.patterns.set(name, value)
+        self.coordination.set(name, value)
+            || self.patterns.set(name, value)
+            || self.grasps.set(name, value)
     }
 
     /// The value of the parameter `name`.
@@ -77,12 +86,14 @@ impl PlanParams {
         self.coordination
             .get(name)
             .or_else(|| self.patterns.get(name))
+            .or_else(|| self.grasps.get(name))
     }
 }
 
 /// The passes from scene graphs to robot actions, in order: coordination inference and
-/// segmentation, primitive extraction, learned motion patterns, role allocation. Returns the
-/// units with their primitives (arms allocated) and a warning for every pose no arm reaches.
+/// segmentation, primitive extraction, learned motion patterns, role allocation, grasp
+/// retargeting. Returns the units with their primitives (arms allocated) and a warning for
+/// every pose no arm reaches.
 pub fn plan_actions(
     sampled: &duet_ir::SampledRecording,
     scene: &duet_ir::SceneGraphs,
@@ -107,6 +118,14 @@ pub fn plan_actions(
         )
     });
     coordination.primitives = actions;
-    let warnings = allocate_arms(&mut coordination.primitives, robots, scene, sampled);
+    let mut warnings = allocate_arms(&mut coordination.primitives, robots, scene, sampled);
+    warnings.extend(retarget_grasps(
+        &mut coordination,
+        scene,
+        sampled,
+        robots,
+        &duet_stdlib::runtime::Config::default().tcp_in_hand,
+        &params.grasps,
+    ));
     (coordination, warnings)
 }

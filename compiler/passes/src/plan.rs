@@ -7,7 +7,9 @@
 //!   (`carry`), releases follow;
 //! - **sequential**: a parallel node over the dominant arm's sequence and the reference arm
 //!   holding on (`hold_until`) until the dominant object is at the reference; when the
-//!   reference itself moves, the dominant arm follows it (`track`);
+//!   reference itself moves, the dominant arm follows it (`track`); when the reference arm
+//!   grasps in the unit, both arms' reaches and grasps (and the reference brought where it is
+//!   held) come first, as an uncoordinated unit of their own (`Unit<i>_grasps_uncoordinated`);
 //! - a move to an object is `reach`; a move of a held object to its target reaches the target
 //!   with the offset θ_OO × θ_HO;
 //! - learned motions are `MotionPattern` leaves.
@@ -306,8 +308,10 @@ impl Lowering<'_> {
                 };
                 let reference_name = self.name(reference);
                 let dominant_name = self.name(dominant);
+                // The reference holds on until the dominant's last move of the unit is done.
                 let relative = primitives
                     .iter()
+                    .rev()
                     .find(|p| {
                         p.hand == dominant_side && p.action == Action::Move && p.target.is_some()
                     })
@@ -358,6 +362,65 @@ fn parallel(children: Vec<PlanNode>) -> PlanNode {
     }
 }
 
+/// Splits a sequential unit's actions into its preparation and the rest: when the reference
+/// arm grasps its object in the unit, each arm's leading reach and grasp (and the reference's
+/// placing of what it holds where it is held) are the preparation. Otherwise none.
+fn preparation<'a>(
+    unit: &duet_ir::InteractionUnit,
+    actions: Vec<&'a Primitive>,
+) -> (Vec<&'a Primitive>, Vec<&'a Primitive>) {
+    let (Some(dominant), Some(_)) = (unit.dominant, unit.reference) else {
+        return (Vec::new(), actions);
+    };
+    if unit.mode != Mode::Sequential {
+        return (Vec::new(), actions);
+    }
+    let reference_side = if unit.right == Some(dominant) {
+        Side::Left
+    } else {
+        Side::Right
+    };
+    let leading = |side: Side, allowed: &dyn Fn(&Primitive) -> bool| -> usize {
+        actions
+            .iter()
+            .filter(|p| p.hand == side)
+            .take_while(|p| allowed(p))
+            .count()
+    };
+    let grasping = |p: &Primitive| {
+        matches!(
+            (p.action, p.target),
+            (Action::Move, None) | (Action::Grasp, _)
+        )
+    };
+    let reference_count = leading(reference_side, &|p| {
+        grasping(p) || p.action == Action::Place || p.action == Action::KeepGrasp
+    });
+    let reference_grasps = actions
+        .iter()
+        .filter(|p| p.hand == reference_side)
+        .take(reference_count)
+        .any(|p| p.action == Action::Grasp);
+    if !reference_grasps {
+        return (Vec::new(), actions);
+    }
+    let dominant_count = leading(reference_side.other(), &grasping);
+    let mut taken = [0usize; 2];
+    let limit = |side: Side| {
+        if side == reference_side {
+            reference_count
+        } else {
+            dominant_count
+        }
+    };
+    actions.into_iter().partition(|p| {
+        let slot = &mut taken[p.hand as usize];
+        let early = *slot < limit(p.hand);
+        *slot += 1;
+        early
+    })
+}
+
 /// The plan for `coordination` (whose primitives have their arms).
 pub fn lower_plan(
     coordination: &Coordination,
@@ -398,6 +461,28 @@ pub fn lower_plan(
             });
             nodes.extend(lowering.primitive(release, arm));
         }
+        // A sequential unit that opens with the reference arm taking its object: both arms'
+        // grasps come first, as an uncoordinated unit of their own, so that the reference is
+        // held (and brought where it is held) before the dominant arm acts on it.
+        let (preparation, actions) = preparation(unit, actions);
+        if !preparation.is_empty() {
+            let prepare_id = format!("Unit{index}_grasps_{}", Mode::Uncoordinated.as_str());
+            let right = lowering.sequence_of(&preparation, Side::Right);
+            let left = lowering.sequence_of(&preparation, Side::Left);
+            nodes.push(parallel(vec![
+                PlanNode::Sequence(right),
+                PlanNode::Sequence(left),
+            ]));
+            let root = match nodes.len() {
+                1 if !matches!(nodes[0], PlanNode::Leaf { .. }) => nodes.remove(0),
+                _ => PlanNode::Sequence(std::mem::take(&mut nodes)),
+            };
+            main.push(PlanNode::SubTree(prepare_id.clone()));
+            trees.push(PlanTree {
+                id: prepare_id,
+                root,
+            });
+        }
         if !actions.is_empty() {
             let body = lowering.unit(coordination, index, &actions);
             if let PlanNode::Sequence(children) = body {
@@ -405,6 +490,9 @@ pub fn lower_plan(
             } else {
                 nodes.push(body);
             }
+        }
+        if nodes.is_empty() {
+            continue;
         }
         let root = match nodes.len() {
             1 if !matches!(nodes[0], PlanNode::Leaf { .. }) => nodes.remove(0),

@@ -18,7 +18,7 @@
 //! reported.
 
 use duet_ir::{
-    Action, Arm, Coordination, EntityId, Interaction, InteractionKind, Node, Pose, Primitive,
+    Action, Arm, Coordination, EntityId, Interaction, InteractionKind, Mode, Node, Pose, Primitive,
     Relation, Robots, SampledRecording, SceneGraphs, Side, Warning,
 };
 use nalgebra::{Translation3, UnitQuaternion};
@@ -26,8 +26,9 @@ use nalgebra::{Translation3, UnitQuaternion};
 use crate::coordination::members;
 
 /// The default placement of the two arms when the manifest gives none: two Pandas side by
-/// side, 0.8 m apart, facing the workspace (+x, the demonstrator's forward), their bases on the
-/// table (the lowest object centre at the start) at the demonstrator's position.
+/// side, [`DEFAULT_BASE_SPACING_M`] apart, facing the workspace (+x, the demonstrator's
+/// forward), their bases on the table (the lowest object centre at the start) at the
+/// demonstrator's position.
 pub fn default_robots(sampled: &SampledRecording) -> Robots {
     let table = sampled
         .entities
@@ -48,7 +49,10 @@ pub fn default_robots(sampled: &SampledRecording) -> Robots {
         )
     };
     Robots {
-        bases: [base(-0.4), base(0.4)],
+        bases: [
+            base(-DEFAULT_BASE_SPACING_M / 2.0),
+            base(DEFAULT_BASE_SPACING_M / 2.0),
+        ],
         reach_m: PANDA_REACH_M,
     }
 }
@@ -57,6 +61,13 @@ pub fn default_robots(sampled: &SampledRecording) -> Robots {
 /// demonstrator's position, so that a table 0.3–0.9 m deep is within the Panda's comfortable
 /// reach (the far edge at 0.8 m from the shoulder, the near edge beyond the base's footprint).
 pub const DEFAULT_BASE_X: f64 = 0.1;
+
+/// How far apart the default arms stand (m): 0.6 m, so that both reach the middle of the
+/// table, where two hands meet. Replicas of the synthetic set (396): 323 at 0.6 m against 300
+/// at 0.8 m with grasps as the hands held them; with grasps retargeted both make 391, and 0.6 m
+/// keeps them when the clearance between the arms is raised (391 at 0.12 m, 0.8 m drops to
+/// 371). The book's "Coordination and Interaction Units" has the figures.
+pub const DEFAULT_BASE_SPACING_M: f64 = 0.6;
 
 /// How far a Franka Panda reaches from its base (m).
 pub const PANDA_REACH_M: f64 = 0.855;
@@ -183,9 +194,18 @@ pub fn extract_primitives(
                     continue;
                 }
                 rested = true;
-                let world = object_at(rester, scene)
-                    .and_then(|id| sampled.tracks[id.index()].pose(interaction.start).copied())
+                // The hand is where the arm must reach: a unity's first member can be far from
+                // the part this hand holds (the other end of an assembly).
+                let world = hand_pose(side, interaction.start)
+                    .or_else(|| {
+                        object_at(rester, scene).and_then(|id| {
+                            sampled.tracks[id.index()].pose(interaction.start).copied()
+                        })
+                    })
                     .unwrap_or_else(Pose::identity);
+                let relative = object_at(rester, scene)
+                    .and_then(|id| rest_pose(sampled, scene, interaction, rester, id, background))
+                    .unwrap_or(interaction.relative_pose);
                 primitives.push(Primitive {
                     unit: index,
                     frame: interaction.start,
@@ -195,7 +215,7 @@ pub fn extract_primitives(
                     arm: None,
                     object: rester,
                     target: Some(Node::Object(background)),
-                    pose: interaction.relative_pose,
+                    pose: relative,
                     world,
                 });
             }
@@ -252,6 +272,36 @@ pub fn extract_primitives(
             continue;
         };
         if !moved {
+            // Once joined, the parts keep their relative pose while the unity is carried: the
+            // mean over the unity's carries is the fit, where the unit's last frame can catch
+            // the dominant still sliding home.
+            let carries = scene
+                .interactions
+                .iter()
+                .filter(|interaction| match interaction.kind {
+                    InteractionKind::HandObject {
+                        object: Node::Unity(unity),
+                        ..
+                    } => {
+                        let parts = &scene.unities[unity.0 as usize].members;
+                        parts.contains(&dominant_id) && parts.contains(&reference_id)
+                    }
+                    InteractionKind::HandObject { .. } | InteractionKind::ObjectObject { .. } => {
+                        false
+                    }
+                });
+            // From the first carry's start to the last one's end: between them the pair is
+            // still joined.
+            let joined = carries.fold(None, |span: Option<(usize, usize)>, carry| {
+                Some(span.map_or((carry.start, carry.end), |(from, to)| {
+                    (from.min(carry.start), to.max(carry.end))
+                }))
+            });
+            let fit = joined
+                .and_then(|(from, to)| {
+                    mean_pose(sampled, dominant_id, Some(reference_id), from..to)
+                })
+                .unwrap_or_else(|| reference_pose.inverse() * dominant_pose);
             primitives.push(Primitive {
                 unit: index,
                 frame: last,
@@ -261,11 +311,12 @@ pub fn extract_primitives(
                 arm: None,
                 object: dominant,
                 target: Some(Node::Object(reference_id)),
-                pose: reference_pose.inverse() * dominant_pose,
+                pose: fit,
                 world: *dominant_pose,
             });
         }
     }
+    primitives.extend(held_references(&primitives, coordination, scene, sampled));
     primitives.extend(places_on_untracked_surfaces(
         &primitives,
         coordination,
@@ -283,12 +334,194 @@ pub fn extract_primitives(
     primitives
 }
 
-/// How far a held object must have travelled since its grasp for its release, with no rest on
-/// a tracked object in between, to be a placement on an untracked surface (m).
+/// How long before the dominant's move a moving reference's pose is averaged (s).
+const REFERENCE_HOLD_S: f64 = 0.5;
+
+/// A sequential unit whose reference moves (the cup lifted to be poured into): the reference
+/// arm first brings it to where the demonstrator held it while the dominant acted (a `Place`
+/// in the fixed frame, the mean pose over the last [`REFERENCE_HOLD_S`] before the dominant's
+/// move), then holds it still there.
+fn held_references(
+    primitives: &[Primitive],
+    coordination: &Coordination,
+    scene: &SceneGraphs,
+    sampled: &SampledRecording,
+) -> Vec<Primitive> {
+    let mut out = Vec::new();
+    for (index, unit) in coordination.units.iter().enumerate() {
+        if unit.mode != Mode::Sequential || !unit.reference_moves {
+            continue;
+        }
+        let (Some(dominant), Some(reference)) = (unit.dominant, unit.reference) else {
+            continue;
+        };
+        let (dominant_hand, reference_hand) = if unit.right == Some(dominant) {
+            (Side::Right, Side::Left)
+        } else {
+            (Side::Left, Side::Right)
+        };
+        let Some(act) = primitives
+            .iter()
+            .filter(|p| {
+                p.unit == index
+                    && p.hand == dominant_hand
+                    && p.action == Action::Move
+                    && p.target.is_some()
+            })
+            .map(|p| p.frame)
+            .min()
+        else {
+            continue;
+        };
+        let Some(reference_id) = object_at(reference, scene) else {
+            continue;
+        };
+        let window = ((REFERENCE_HOLD_S * sampled.clock.rate_hz).round() as usize).max(1);
+        let frames = act.saturating_sub(window).max(unit.start)..(act + 1).min(unit.end);
+        let Some(pose) = mean_pose(sampled, reference_id, None, frames) else {
+            continue;
+        };
+        let world = scene
+            .hand(reference_hand)
+            .and_then(|id| sampled.tracks[id.index()].pose(act).copied())
+            .unwrap_or(pose);
+        out.push(Primitive {
+            unit: index,
+            // After the reference's grasp at the unit's start, before the dominant's move.
+            frame: (unit.start + 1).min(act),
+            mode: unit.mode,
+            action: Action::Place,
+            hand: reference_hand,
+            arm: None,
+            object: reference,
+            target: None,
+            pose,
+            world,
+        });
+    }
+    out
+}
+
+/// How far from where it last rested (or was grasped) a held object must be let go for the
+/// release to be a placement on an untracked surface (m).
 pub const PLACE_DISTANCE_M: f64 = 0.03;
 
-/// A hand that carried an object and lets it go without it having come to rest on anything
-/// tracked (a tray set on the table, a sponge put back) puts it down where it was let go: a
+/// How long after a release the object's pose is averaged to find where it was put (s),
+/// unless a hand touches it again sooner.
+pub const PLACE_REST_S: f64 = 1.5;
+
+/// The object's first stay free of every hand from `frame` on: from the first frame no hand
+/// holds any of its members (within [`PLACE_REST_S`] of `frame`) to the next hand–object
+/// interaction with one of them, at most [`PLACE_REST_S`] long.
+fn free_stay(
+    frame: usize,
+    object: Node,
+    scene: &SceneGraphs,
+    sampled: &SampledRecording,
+) -> Option<std::ops::Range<usize>> {
+    let object_members = members(object, scene);
+    let touches: Vec<&Interaction> = scene
+        .interactions
+        .iter()
+        .filter(|interaction| match interaction.kind {
+            InteractionKind::HandObject { object, .. } => members(object, scene)
+                .iter()
+                .any(|member| object_members.contains(member)),
+            InteractionKind::ObjectObject { .. } => false,
+        })
+        .collect();
+    let longest = ((PLACE_REST_S * sampled.clock.rate_hz).round() as usize).max(1);
+    let mut from = frame;
+    while let Some(hold) = touches
+        .iter()
+        .find(|interaction| interaction.start <= from && from < interaction.end)
+    {
+        from = hold.end;
+    }
+    if from >= sampled.clock.frames || from - frame > longest {
+        return None;
+    }
+    let next = touches
+        .iter()
+        .map(|interaction| interaction.start)
+        .filter(|&start| start > from)
+        .min()
+        .unwrap_or(sampled.clock.frames);
+    Some(from..next.min(from + longest).min(sampled.clock.frames))
+}
+
+/// Where a held object rests on `background`, in the background's frame. A rest that the
+/// hands end by letting go is estimated over the object's free stay after it when that stay is
+/// long enough (a third of [`PLACE_REST_S`]) and on the same support (within
+/// [`SAME_REST_M`]): the detected rest can open while the object still settles, and it can be
+/// cut short when a noisy hand seems to let go early. Otherwise over the rest itself.
+fn rest_pose(
+    sampled: &SampledRecording,
+    scene: &SceneGraphs,
+    rest: &Interaction,
+    rester: Node,
+    object: EntityId,
+    background: EntityId,
+) -> Option<Pose> {
+    let during = mean_pose(sampled, object, Some(background), rest.start..rest.end)?;
+    let shortest = (PLACE_REST_S / 3.0 * sampled.clock.rate_hz).round() as usize;
+    let after = free_stay(rest.end, rester, scene, sampled)
+        .filter(|stay| stay.len() >= shortest.max(1))
+        .and_then(|stay| mean_pose(sampled, object, Some(background), stay))
+        .filter(|after| {
+            (after.translation.vector - during.translation.vector).norm() <= SAME_REST_M
+        });
+    Some(after.unwrap_or(during))
+}
+
+/// How far apart (m) the object's position on its support during a rest and in the free stay
+/// after it may be for the two to be the same rest.
+pub const SAME_REST_M: f64 = 0.05;
+
+/// An object's pose over `frames`, in the fixed frame or relative to `background`: the median
+/// of the (relative) position and the mean rotations, over the frames where both are observed.
+/// Rotations are the identity where the recording has none.
+fn mean_pose(
+    sampled: &SampledRecording,
+    object: EntityId,
+    background: Option<EntityId>,
+    frames: std::ops::Range<usize>,
+) -> Option<Pose> {
+    let object_track = &sampled.tracks[object.index()];
+    let background_pose = |k: usize| match background {
+        Some(id) => sampled.tracks[id.index()].pose(k).copied(),
+        None => Some(Pose::identity()),
+    };
+    let both: Vec<(Pose, Pose)> = frames
+        .filter_map(|k| Some((*object_track.pose(k)?, background_pose(k)?)))
+        .collect();
+    let offsets: Vec<Option<nalgebra::Vector3<f64>>> = both
+        .iter()
+        .map(|(pose, base)| Some(pose.translation.vector - base.translation.vector))
+        .collect();
+    let offset = crate::interactions::signals::median_of(&offsets)?;
+    let known = |id: EntityId| sampled.entities[id.index()].orientation_known;
+    let rotation = |poses: &mut dyn Iterator<Item = UnitQuaternion<f64>>| {
+        duet_ir::mean_rotation(poses).unwrap_or_else(UnitQuaternion::identity)
+    };
+    let object_rotation = if known(object) {
+        rotation(&mut both.iter().map(|(pose, _)| pose.rotation))
+    } else {
+        UnitQuaternion::identity()
+    };
+    let base_rotation = match background {
+        Some(id) if known(id) => rotation(&mut both.iter().map(|(_, base)| base.rotation)),
+        _ => UnitQuaternion::identity(),
+    };
+    Some(Pose::from_parts(
+        Translation3::from(base_rotation.inverse_transform_vector(&offset)),
+        base_rotation.inverse() * object_rotation,
+    ))
+}
+
+/// A hand that carried an object and lets it go more than [`PLACE_DISTANCE_M`] from where it
+/// last rested (on something tracked, where the plan held it up, or where it was grasped) puts
+/// it down where it was let go (a tray set on the table, a bottle back from pouring): a
 /// `Place` at the object's pose in the fixed frame, in the unit before the release. Not when
 /// the other hand holds the object then (a handover, a carry together): it stays in that hand.
 fn places_on_untracked_surfaces(
@@ -313,11 +546,14 @@ fn places_on_untracked_surfaces(
         else {
             continue;
         };
-        let rested = earlier.iter().any(|p| {
+        // The last rest of this grasp: an object let go still on it (within
+        // `PLACE_DISTANCE_M` of its pose there) is placed by that rest; one carried off it
+        // (the bottle leaving the cup it poured into, for the table) is put down anew.
+        // A placement the plan makes itself (a reference held up) counts as a rest there.
+        let last_rest = earlier.iter().rev().find(|p| {
             p.hand == hand
                 && p.frame >= grasp.frame
-                && p.action == Action::Move
-                && p.target.is_some()
+                && ((p.action == Action::Move && p.target.is_some()) || p.action == Action::Place)
         });
         let held_by_other = coordination
             .units
@@ -329,23 +565,41 @@ fn places_on_untracked_surfaces(
         };
         let track = &sampled.tracks[id.index()];
         let last = release.frame.saturating_sub(1);
-        let (Some(start), Some(end)) = (track.pose(grasp.frame), track.pose(last)) else {
+        let Some(end) = track.pose(last) else {
             continue;
         };
-        let travelled = (end.translation.vector - start.translation.vector).norm();
-        if rested || held_by_other || travelled < PLACE_DISTANCE_M {
-            continue;
-        }
-        // Where it was let go: the median position over the last 0.3 s (the object is at rest
-        // there, and the median keeps a noisy last sample out), the last orientation.
-        let settle = ((0.3 * sampled.clock.rate_hz).round() as usize).max(1);
-        let positions: Vec<Option<nalgebra::Vector3<f64>>> = (last.saturating_sub(settle)..=last)
+        // Where it was let go, robust to a stray sample (markerless outliers jump 15–25 cm):
+        // the median over the last tenth of a second.
+        let settle = ((0.1 * sampled.clock.rate_hz).round() as usize).max(1);
+        let let_go: Vec<Option<nalgebra::Vector3<f64>>> = (last.saturating_sub(settle)..=last)
             .map(|k| track.pose(k).map(|pose| pose.translation.vector))
             .collect();
-        let mut end = *end;
-        if let Some(position) = crate::interactions::signals::median_of(&positions) {
-            end.translation.vector = position;
+        let let_go =
+            crate::interactions::signals::median_of(&let_go).unwrap_or(end.translation.vector);
+        let origin = match last_rest {
+            Some(placed) if placed.action == Action::Place => Some(placed.pose),
+            Some(rest) => rest
+                .target
+                .and_then(|target| object_at(target, scene))
+                .and_then(|target| sampled.tracks[target.index()].pose(last))
+                .map(|target| target * rest.pose),
+            None => track.pose(grasp.frame).copied(),
+        };
+        let Some(origin) = origin else {
+            continue;
+        };
+        let travelled = (let_go - origin.translation.vector).norm();
+        // Where the plan held the object up itself, it always puts it back.
+        let held_up = last_rest.is_some_and(|placed| placed.action == Action::Place);
+        if held_by_other || (travelled < PLACE_DISTANCE_M && !held_up) {
+            continue;
         }
+        // Where it was put: the median position and the mean orientation over its stay after
+        // the release (one markerless sample is off by centimetres and degrees, and the
+        // tracker's drift outlasts a short window); the last held sample when none follows.
+        let end = free_stay(release.frame, release.object, scene, sampled)
+            .and_then(|stay| mean_pose(sampled, id, None, stay))
+            .unwrap_or(*end);
         let end = &end;
         let unit = release.unit - 1;
         out.push(Primitive {

@@ -63,6 +63,9 @@ pub struct Runtime {
     backends: [Box<dyn ArmBackend>; 2],
     arms: [ArmState; 2],
     objects: BTreeMap<String, Object>,
+    /// Objects that move as one (an assembly, a tray with what stands on it): each group's
+    /// name and its parts, each of which is an object too.
+    groups: BTreeMap<String, Vec<String>>,
     blackboard: Blackboard,
     log: Vec<LogEntry>,
     stop: Option<SafetyStop>,
@@ -88,6 +91,7 @@ impl Runtime {
             config,
             robots,
             objects: BTreeMap::new(),
+            groups: BTreeMap::new(),
             blackboard: Blackboard::new(),
             log: Vec::new(),
             stop: None,
@@ -143,6 +147,23 @@ impl Runtime {
     /// Adds (or replaces) an object of the scene.
     pub fn add_object(&mut self, name: impl Into<String>, object: Object) {
         self.objects.insert(name.into(), object);
+    }
+
+    /// Declares the object `name` a group of `parts` that move as one: a coordinated trajectory
+    /// may then carry it with each arm holding one of its parts (the two halves of an
+    /// assembly). Whether the parts are joined is the plan's to check (`ObjectAt`): the
+    /// simulator moves each part with the arm that holds it.
+    pub fn add_group(&mut self, name: impl Into<String>, parts: Vec<String>) {
+        self.groups.insert(name.into(), parts);
+    }
+
+    /// Whether `held` is `object` or one of its parts.
+    fn holds_part_of(&self, held: &str, object: &str) -> bool {
+        held == object
+            || self
+                .groups
+                .get(object)
+                .is_some_and(|parts| parts.iter().any(|part| part == held))
     }
 
     /// The parameters.
@@ -340,8 +361,8 @@ impl Runtime {
     }
 
     /// `ExecCoordinatedTrajectory`: moves `object`, held by both arms, to `target × relative`
-    /// along one path with one timing law, each arm keeping its grasp offset. Fails unless both
-    /// arms hold the object.
+    /// along one path with one timing law, each arm keeping its grasp offset. Fails unless each
+    /// arm holds the object or a part of it (see [`Runtime::add_group`]).
     pub fn exec_coordinated_trajectory(
         &mut self,
         node: &str,
@@ -774,21 +795,24 @@ impl Runtime {
         ]
     }
 
-    /// Checks the arms' distance along a motion: `moving` lists the planned arms in the order
-    /// of `planned`'s motions; an arm not in it stands still.
+    /// The arms' closest approach along a motion (the distance and the sample): `moving` lists
+    /// the planned arms in the order of `planned`'s motions; an arm not in it stands still.
+    fn approach(&self, moving: &[Arm], planned: &Planned) -> (f64, usize) {
+        let of = |arm: Arm| match moving.iter().position(|&m| m == arm) {
+            Some(index) => self.skeletons(arm, planned, index),
+            None => self.still_skeleton(arm),
+        };
+        closest_approach(&of(Arm::X), &of(Arm::Y))
+    }
+
+    /// Checks the arms' distance along a motion (see [`Runtime::approach`]).
     fn check_distance(
         &mut self,
         node: &str,
         moving: &[Arm],
         planned: &Planned,
     ) -> Result<(), SafetyStop> {
-        let of = |runtime: &Runtime, arm: Arm| match moving.iter().position(|&m| m == arm) {
-            Some(index) => runtime.skeletons(arm, planned, index),
-            None => runtime.still_skeleton(arm),
-        };
-        let x = of(self, Arm::X);
-        let y = of(self, Arm::Y);
-        let (distance, index) = closest_approach(&x, &y);
+        let (distance, index) = self.approach(moving, planned);
         self.closest_m = Some(
             self.closest_m
                 .map_or(distance, |closest| closest.min(distance)),
@@ -843,14 +867,27 @@ impl Runtime {
                 })
             },
         )?;
-        let planned = trajectory::plan_joint(
-            &from,
-            &to,
-            &self.config.limits,
-            self.config.speed_scale,
-            self.config.sample_dt_s,
-        )
-        .map_err(|error| SafetyStop::from_plan(node, &[arm], error))?;
+        let plan = |to: &Joints| {
+            trajectory::plan_joint(
+                &from,
+                to,
+                &self.config.limits,
+                self.config.speed_scale,
+                self.config.sample_dt_s,
+            )
+        };
+        let mut planned = plan(&to).map_err(|error| SafetyStop::from_plan(node, &[arm], error))?;
+        if self.approach(&[arm], &planned).0 < self.config.min_arm_distance_m {
+            // Another elbow may pass where this one cannot: the first alternative whose path
+            // keeps clear of the other arm, in the seeds' fixed order.
+            let clear = panda::alternatives(&target, &self.config.limits, &self.config.ik)
+                .iter()
+                .filter_map(|q| plan(q).ok())
+                .find(|other| self.approach(&[arm], other).0 >= self.config.min_arm_distance_m);
+            if let Some(clear) = clear {
+                planned = clear;
+            }
+        }
         self.check_distance(node, &[arm], &planned)?;
         let motion = &planned.motions[0];
         if !self.config.dry_run {
@@ -893,16 +930,30 @@ impl Runtime {
         }; 2];
         for (slot, arm) in [arm_a, arm_b].into_iter().enumerate() {
             let state = &self.arms[arm.index()];
-            let Some(held) = state.held.as_ref().filter(|held| held.object == object) else {
+            let Some(held) = state
+                .held
+                .as_ref()
+                .filter(|held| self.holds_part_of(&held.object, object))
+            else {
                 return Ok((
                     Status::Failure,
-                    format!("{} does not hold '{}'", arm.as_str(), object.escape_debug()),
+                    format!(
+                        "{} holds neither '{}' nor a part of it",
+                        arm.as_str(),
+                        object.escape_debug()
+                    ),
                 ));
+            };
+            // A part's grasp holds the whole where it is now.
+            let offset = if held.object == object {
+                held.offset
+            } else {
+                self.tcp_pose(arm).inverse() * found.pose
             };
             arms[slot] = CarryArm {
                 base: self.robots.bases[arm.index()],
                 start: state.q,
-                offset: held.offset,
+                offset,
             };
         }
         let planned = trajectory::plan_carry(
@@ -940,8 +991,19 @@ impl Runtime {
             state.clock_s = start + duration;
         }
         // The object is where the first arm's grasp puts it (the second agrees within the
-        // inverse kinematics' tolerance).
+        // inverse kinematics' tolerance); each part follows the arm that holds it, the whole
+        // the first arm.
         self.carry_along(arm_a);
+        if self.holding(arm_b) != self.holding(arm_a) {
+            self.carry_along(arm_b);
+        }
+        if self.holding(arm_a) != Some(object)
+            && let Some(whole) = self.objects.get_mut(object)
+        {
+            whole.pose = self.robots.bases[arm_a.index()]
+                * panda::tcp(&self.arms[arm_a.index()].q)
+                * arms[0].offset;
+        }
         Ok((
             Status::Success,
             format!("{duration:.3} s, slowed ×{:.2}", planned.slowdown),

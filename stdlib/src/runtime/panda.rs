@@ -459,9 +459,51 @@ pub fn solve(
     })
 }
 
+/// Other configurations with the TCP at `target` (base frame): one for each restart seed
+/// that converges, in the seeds' order, without repeats. A 7-joint arm reaches most poses with
+/// its elbow in many places; when the first solution's path comes too close to the other arm,
+/// another may pass.
+pub fn alternatives(target: &Pose, limits: &Limits, params: &IkParams) -> Vec<Joints> {
+    let ok = |e: &Vector6<f64>| {
+        e.fixed_rows::<3>(0).norm() <= params.position_tolerance_m
+            && e.fixed_rows::<3>(3).norm() <= params.rotation_tolerance_rad
+    };
+    let mut found: Vec<Joints> = Vec::new();
+    for seed in restarts(target).into_iter().chain(random_restarts(limits)) {
+        let (q, e) = descend(target, &seed, limits, params);
+        let repeat = found
+            .iter()
+            .any(|other| (0..7).all(|j| (other[j] - q[j]).abs() < 1e-3));
+        if ok(&e) && !repeat {
+            found.push(q);
+        }
+    }
+    found
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn alternatives_reach_the_same_pose_with_the_elbow_elsewhere() {
+        let target = tcp(&[0.3, -0.2, 0.4, -2.0, 0.1, 2.0, 0.5]);
+        let found = alternatives(&target, &Limits::PANDA, &IkParams::default());
+        assert!(found.len() >= 2, "{found:?}");
+        for q in &found {
+            let reached = tcp(q);
+            assert!((reached.translation.vector - target.translation.vector).norm() < 1e-5);
+        }
+        let elbows: Vec<Vector3<f64>> = found
+            .iter()
+            .map(|q| chain(q).joints[3].translation.vector)
+            .collect();
+        let spread = elbows
+            .iter()
+            .map(|e| (e - elbows[0]).norm())
+            .fold(0.0, f64::max);
+        assert!(spread > 0.01, "every alternative has the same elbow");
+    }
 
     #[test]
     fn home_points_the_hand_down() {

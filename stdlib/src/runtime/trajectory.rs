@@ -606,12 +606,14 @@ pub fn plan_carry(
         .max(angle * limits.cartesian_velocity / limits.rotation_velocity)
         .max(1e-6);
     let planning = limits.scaled(speed_scale);
+    // In metres along the path, not as a fraction of it: the limits divided by a
+    // sub-millimetre path are numbers Ruckig's solver cannot handle.
     let law = ruckig::<1>(
         &[0.0],
-        &[1.0],
-        &[planning.cartesian_velocity / effective],
-        &[planning.cartesian_acceleration / effective],
-        &[planning.cartesian_jerk / effective],
+        &[effective],
+        &[planning.cartesian_velocity],
+        &[planning.cartesian_acceleration],
+        &[planning.cartesian_jerk],
     )?;
     let duration = law.get_duration();
     let tracking = IkParams {
@@ -631,7 +633,7 @@ pub fn plan_carry(
                 let fraction = if i + 1 == times.len() {
                     1.0
                 } else {
-                    position_at(&law, t)[0].clamp(0.0, 1.0)
+                    (position_at(&law, t)[0] / effective).clamp(0.0, 1.0)
                 };
                 if i == 0 {
                     samples.push(q);
@@ -667,6 +669,34 @@ pub fn plan_carry(
 mod tests {
     use super::*;
     use crate::runtime::panda::HOME;
+
+    #[test]
+    fn the_carry_timing_law_of_a_sub_millimetre_path_is_solvable() {
+        // A carry of 0.28 mm (an assembly's last nudge) as a law from 0 to 1 of the path
+        // divides the limits by the length, and Ruckig fails on them; in metres it solves.
+        let effective = 1.7 / 6_065.412_682_447_524;
+        let as_fraction = ruckig::<1>(
+            &[0.0],
+            &[1.0],
+            &[6_065.412_682_447_524],
+            &[46_382.567_571_657_535],
+            &[23_191_283.785_828_77],
+        );
+        assert!(
+            as_fraction.is_err(),
+            "Ruckig learned to solve it: simplify plan_carry"
+        );
+        let limits = Limits::PANDA;
+        let law = ruckig::<1>(
+            &[0.0],
+            &[effective],
+            &[limits.cartesian_velocity],
+            &[limits.cartesian_acceleration],
+            &[limits.cartesian_jerk],
+        )
+        .unwrap();
+        assert!(law.get_duration() > 0.0);
+    }
 
     #[test]
     fn a_joint_motion_is_at_rest_at_both_ends_and_within_the_limits() {

@@ -3,8 +3,8 @@
 //!
 //! The convention for the robots is the compiler's: two Pandas, `arm_x` (the demonstrator's
 //! right-hand arm) and `arm_y`, bases in the recording's fixed frame; by default side by side
-//! 0.8 m apart on the table (the lowest object's first height), at y = −0.4 m (`arm_x`) and
-//! y = +0.4 m (`arm_y`), both facing +x, the workspace. Objects are seeded by the caller,
+//! 0.6 m apart on the table (the lowest object's first height), at y = −0.3 m (`arm_x`) and
+//! y = +0.3 m (`arm_y`), both facing +x, the workspace. Objects are seeded by the caller,
 //! usually from the demonstration's first observed poses.
 
 use std::collections::BTreeMap;
@@ -27,7 +27,7 @@ pub struct Robots {
 }
 
 impl Robots {
-    /// Two Pandas 0.8 m apart on a table at height `table_z`, facing +x, at the ready pose.
+    /// Two Pandas 0.6 m apart on a table at height `table_z`, facing +x, at the ready pose.
     pub fn side_by_side(table_z: f64) -> Robots {
         let base = |y: f64| {
             Pose::from_parts(
@@ -36,7 +36,7 @@ impl Robots {
             )
         };
         Robots {
-            bases: [base(-0.4), base(0.4)],
+            bases: [base(-0.3), base(0.3)],
             start: [HOME, HOME],
         }
     }

@@ -5,6 +5,8 @@
 //! ```text
 //! cargo run --release -p duet-eval -- [--seeds N] [--scenario NAME] [--set NAME=VALUE]…
 //!                                     [--sweep NAME=V1,V2,…] [--rates R1,R2,…] [--verbose] [--debug]
+//! cargo run --release -p duet-eval -- --replicas [--seeds N] [--rates …] [--scenario NAME]
+//!                                     [--set-plan NAME=VALUE]…
 //! ```
 //! `DUET_EVAL_SPURIOUS=1` lists every missed placement and spurious object–object interaction.
 
@@ -55,6 +57,18 @@ fn main() {
             }
         }
         patterns_report(&sweep(&seed_list), &params, &pattern_params, verbose);
+        return;
+    }
+
+    if args.iter().any(|arg| arg == "--replicas") {
+        let mut plan_params = duet_passes::PlanParams::default();
+        for pair in args.windows(2).filter(|pair| pair[0] == "--set-plan") {
+            match parse_setting(&pair[1]) {
+                Some((name, value)) if plan_params.set(name, value) => {}
+                _ => usage(&pair[1]),
+            }
+        }
+        replicas_report(&sweep(&seed_list), only, &plan_params);
         return;
     }
 
@@ -182,6 +196,46 @@ fn run(
 /// Coordination against the truth, per scenario and noise: frame-wise mode accuracy, how many
 /// collapsed mode sequences match, and dominant/reference agreement.
 /// Recall and spurious patterns per scenario and noise, over every case.
+/// Replica success per scenario and noise profile, then every failure with its causes.
+fn replicas_report(cases: &[Case], only: Option<&String>, params: &duet_passes::PlanParams) {
+    let cases: Vec<Case> = cases
+        .iter()
+        .filter(|case| only.is_none_or(|scenario| *scenario == case.scenario))
+        .cloned()
+        .collect();
+    let mut rows: Vec<(String, usize, usize)> = Vec::new();
+    let mut failures = Vec::new();
+    for case in &cases {
+        let (succeeded, failed) =
+            duet_eval::replica::replica_table(std::slice::from_ref(case), params);
+        failures.extend(failed);
+        for key in [
+            format!("{} {}", case.scenario, case.noise.as_str()),
+            format!("all {}", case.noise.as_str()),
+        ] {
+            match rows.iter_mut().find(|(name, _, _)| *name == key) {
+                Some((_, ok, total)) => {
+                    *ok += succeeded;
+                    *total += 1;
+                }
+                None => rows.push((key, succeeded, 1)),
+            }
+        }
+    }
+    rows.sort_by_key(|row| row.0.starts_with("all "));
+    println!("| scenario, noise | replicas that succeed |");
+    println!("|---|---|");
+    for (name, ok, total) in &rows {
+        println!(
+            "| {name} | {ok} of {total} ({:.1} %) |",
+            100.0 * *ok as f64 / *total as f64
+        );
+    }
+    for failure in failures {
+        println!("- {failure}");
+    }
+}
+
 fn patterns_report(
     cases: &[Case],
     params: &AnalysisParams,

@@ -28,7 +28,7 @@ pub mod window;
 
 use duet_ir::{
     EntityId, Interaction, InteractionKind, Node, PairSeries, Pose, Role, SampledRecording,
-    SceneGraphs, Side, Unity, UnityId,
+    SceneGraphs, Side, Unity, UnityId, mean_rotation,
 };
 use nalgebra::{Translation3, UnitQuaternion, Vector3};
 
@@ -611,13 +611,8 @@ fn hand_object(
     let grasped = members[0];
     let relative = relative_positions(&signals[hand.index()], &signals[grasped.index()]);
     let position = median_of(&relative[start..end]).unwrap_or_else(Vector3::zeros);
-    // The hand in the object's frame: rotation from the median frame where both are known.
-    let middle = (start..end).find(|&k| {
-        signals[hand.index()].rotation[k].is_some()
-            && signals[grasped.index()].rotation[k].is_some()
-    });
-    let relative_pose = relative_pose_at(
-        middle,
+    let relative_pose = relative_pose_over(
+        start..end,
         &signals[hand.index()],
         &signals[grasped.index()],
         position,
@@ -651,23 +646,22 @@ fn hand_object(
     }
 }
 
-/// The hand's pose in the object's frame. `hand_in_hand_frame` is the object's position in
-/// the hand's frame (the median over the grasp).
-fn relative_pose_at(
-    frame: Option<usize>,
+/// The hand's pose in the object's frame over a grasp. `object_in_hand` is the object's
+/// position in the hand's frame (the median over the grasp); the rotation is the mean of the
+/// relative rotation over the frames where both are known: a single markerless sample is off
+/// by several degrees, and the grasp is rigid, so the mean is the better estimate.
+fn relative_pose_over(
+    frames: std::ops::Range<usize>,
     hand: &EntitySignals,
     object: &EntitySignals,
     object_in_hand: Vector3<f64>,
 ) -> Pose {
-    let hand_rotation = frame
-        .and_then(|k| hand.rotation[k])
-        .unwrap_or_else(UnitQuaternion::identity);
-    let object_rotation = frame
-        .and_then(|k| object.rotation[k])
-        .unwrap_or_else(UnitQuaternion::identity);
+    let rotation = mean_rotation(
+        frames.filter_map(|k| Some(object.rotation[k]?.inverse() * hand.rotation[k]?)),
+    )
+    .unwrap_or_else(UnitQuaternion::identity);
     // T_o^h = (T_w^o)⁻¹ T_w^h; with p_o − p_h = R_h · r: hand position in the object frame is
     // −R_oᵀ R_h r, and the rotation is R_oᵀ R_h.
-    let rotation = object_rotation.inverse() * hand_rotation;
     let translation = -(rotation * object_in_hand);
     Pose::from_parts(Translation3::from(translation), rotation)
 }
@@ -764,12 +758,14 @@ fn rests_on(
             })
             .collect();
         let offset = median_of(&offsets).unwrap_or_else(Vector3::zeros);
-        let background_rotation = (first..last)
-            .find_map(|frame| signals[background.index()].rotation[frame])
-            .unwrap_or_else(UnitQuaternion::identity);
-        let member_rotation = (first..last)
-            .find_map(|frame| signals[member.index()].rotation[frame])
-            .unwrap_or_else(UnitQuaternion::identity);
+        // Both at rest and steady: the mean rotations over the rest (single markerless
+        // samples are off by several degrees, which the offset's lever arm would amplify).
+        let mean_over = |entity: EntityId| {
+            mean_rotation((first..last).filter_map(|frame| signals[entity.index()].rotation[frame]))
+                .unwrap_or_else(UnitQuaternion::identity)
+        };
+        let background_rotation = mean_over(background);
+        let member_rotation = mean_over(member);
         let relative_pose = Pose::from_parts(
             Translation3::from(background_rotation.inverse_transform_vector(&offset)),
             background_rotation.inverse() * member_rotation,

@@ -33,14 +33,14 @@ fn pose(text: &str) -> Pose {
 fn world() -> World {
     World {
         robots: Robots {
-            bases: [pose("0.1;-0.4;0.807374;0;0;0;1"), pose("0.1;0.4;0.807374;0;0;0;1")],
+            bases: [pose("0.1;-0.3;0.807374;0;0;0;1"), pose("0.1;0.3;0.807374;0;0;0;1")],
             start: [HOME, HOME],
         },
         objects: vec![
             (
                 "joint".to_owned(),
                 Object {
-                    pose: pose("0.401978;0.262391;0.82266;-0.000156;-0.000295;-0.039664;0.999213"),
+                    pose: pose("0.402162;0.262402;0.822616;-0.000059;-0.000217;-0.039791;0.999208"),
                     width_m: 0.04,
                     orientation_known: true,
                 },
@@ -48,7 +48,7 @@ fn world() -> World {
             (
                 "workstation".to_owned(),
                 Object {
-                    pose: pose("0.678547;-0.006272;0.812531;0.000021;0.000063;0.039365;0.999225"),
+                    pose: pose("0.678576;-0.006258;0.812579;0.000103;-0.000031;0.039066;0.999237"),
                     width_m: 0.04,
                     orientation_known: true,
                 },
@@ -56,7 +56,7 @@ fn world() -> World {
             (
                 "profile_a".to_owned(),
                 Object {
-                    pose: pose("0.447273;-0.305734;0.807632;-0.00012;-0.000308;0.682733;0.730668"),
+                    pose: pose("0.447311;-0.305735;0.807552;-0.00013;0.000066;0.682727;0.730673"),
                     width_m: 0.04,
                     orientation_known: true,
                 },
@@ -64,7 +64,7 @@ fn world() -> World {
             (
                 "scale".to_owned(),
                 Object {
-                    pose: pose("0.595209;0.45928;0.812674;0.000207;0.000298;0.002279;0.999997"),
+                    pose: pose("0.595106;0.459195;0.812617;-0.000056;0.000062;0.002026;0.999998"),
                     width_m: 0.04,
                     orientation_known: true,
                 },
@@ -72,7 +72,7 @@ fn world() -> World {
             (
                 "screwdriver".to_owned(),
                 Object {
-                    pose: pose("0.817449;-0.432009;0.807632;0.000429;-0.000231;0.04558;0.998961"),
+                    pose: pose("0.817494;-0.43211;0.807579;0.000259;0.000045;0.045549;0.998962"),
                     width_m: 0.04,
                     orientation_known: true,
                 },
@@ -80,7 +80,7 @@ fn world() -> World {
             (
                 "tape".to_owned(),
                 Object {
-                    pose: pose("0.337863;0.454917;0.817589;0.000044;0.000269;-0.0377;0.999289"),
+                    pose: pose("0.337797;0.45478;0.817607;-0.000124;0.000044;-0.037653;0.999291"),
                     width_m: 0.04,
                     orientation_known: true,
                 },

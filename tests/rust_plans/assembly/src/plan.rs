@@ -62,7 +62,7 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "AtPose_2";
                     let target = rt.resolve_pose(node, "target", "{joint_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "0.000707;0.001723;0.054723;-0.002205;-0.018388;0.001385;0.999828")?;
+                    let offset = rt.resolve_pose(node, "offset", "0.000399;0.001786;0.054724;-0.002676;-0.021091;0.005316;0.99976")?;
                     rt.at_pose(node, Arm::Y, &target, &offset, 0.01)
                 })?;
                 if status == Status::Success {
@@ -71,7 +71,7 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "ExecuteTrajectory_3";
                     let target = rt.resolve_pose(node, "target", "{joint_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "0.000707;0.001723;0.054723;-0.002205;-0.018388;0.001385;0.999828")?;
+                    let offset = rt.resolve_pose(node, "offset", "0.000399;0.001786;0.054724;-0.002676;-0.021091;0.005316;0.99976")?;
                     rt.execute_trajectory(node, Arm::Y, &target, &offset)
                 })?;
                 if status == Status::Success {
@@ -106,7 +106,7 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "AtPose_6";
                     let target = rt.resolve_pose(node, "target", "{workstation_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "0.003418;-0.002182;0.104668;-0.005347;-0.020902;-0.109148;0.993791")?;
+                    let offset = rt.resolve_pose(node, "offset", "0.003305;-0.001959;0.104712;-0.004879;-0.020795;-0.102173;0.994537")?;
                     rt.at_pose(node, Arm::Y, &target, &offset, 0.01)
                 })?;
                 if status == Status::Success {
@@ -115,7 +115,7 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "ExecuteTrajectory_7";
                     let target = rt.resolve_pose(node, "target", "{workstation_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "0.003418;-0.002182;0.104668;-0.005347;-0.020902;-0.109148;0.993791")?;
+                    let offset = rt.resolve_pose(node, "offset", "0.003305;-0.001959;0.104712;-0.004879;-0.020795;-0.102173;0.994537")?;
                     rt.execute_trajectory(node, Arm::Y, &target, &offset)
                 })?;
                 if status == Status::Success {
@@ -157,7 +157,7 @@ fn tree_unit2_uncoordinated(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "AtPose_9";
                             let target = rt.resolve_pose(node, "target", "{profile_a_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.062128;-0.000898;0.041108;0.00652;0.005949;-0.680072;0.733092")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.061755;-0.001409;0.041651;0.007304;0.012793;-0.67959;0.733444")?;
                             rt.at_pose(node, Arm::X, &target, &offset, 0.01)
                         })?;
                         if status == Status::Success {
@@ -166,7 +166,7 @@ fn tree_unit2_uncoordinated(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "ExecuteTrajectory_10";
                             let target = rt.resolve_pose(node, "target", "{profile_a_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.062128;-0.000898;0.041108;0.00652;0.005949;-0.680072;0.733092")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.061755;-0.001409;0.041651;0.007304;0.012793;-0.67959;0.733444")?;
                             rt.execute_trajectory(node, Arm::X, &target, &offset)
                         })?;
                         if status == Status::Success {
@@ -236,7 +236,7 @@ fn tree_unit3_sequential(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "AtPose_14";
                             let target = rt.resolve_pose(node, "target", "{joint_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "0.002884;-0.237226;0.042102;0.001051;0.006557;0.039786;0.999186")?;
+                            let offset = rt.resolve_pose(node, "offset", "0.001546;-0.216812;0.041588;-0.00373;0.014297;0.038186;0.999161")?;
                             rt.at_pose(node, Arm::X, &target, &offset, 0.01)
                         })?;
                         if status == Status::Success {
@@ -245,7 +245,7 @@ fn tree_unit3_sequential(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "ExecuteTrajectory_15";
                             let target = rt.resolve_pose(node, "target", "{joint_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "0.002884;-0.237226;0.042102;0.001051;0.006557;0.039786;0.999186")?;
+                            let offset = rt.resolve_pose(node, "offset", "0.001546;-0.216812;0.041588;-0.00373;0.014297;0.038186;0.999161")?;
                             rt.execute_trajectory(node, Arm::X, &target, &offset)
                         })?;
                         if status == Status::Success {
@@ -287,7 +287,7 @@ fn tree_unit3_sequential(cx: &mut Cx) -> Tick {
                             }
                             let status = cx.leaf(|rt| {
                                 let node = "ObjectAt_profile_a_18";
-                                let relative = rt.resolve_pose(node, "relative", "0.001885;-0.175042;0.001083;-0.001048;-0.002111;0.708722;0.705484")?;
+                                let relative = rt.resolve_pose(node, "relative", "0.000117;-0.155044;-0.000044;0.000171;-0.000041;0.70718;0.707034")?;
                                 rt.object_at(node, "profile_a", "joint", &relative, 0.01)
                             })?;
                             if status == Status::Failure {
@@ -335,7 +335,7 @@ fn tree_unit4_synchronous(cx: &mut Cx) -> Tick {
             let status = cx.leaf(|rt| {
                 let node = "ExecCoordinatedTrajectory_joint_profile_a_20";
                 let target = rt.resolve_pose(node, "target", "{workstation_pose}")?;
-                let relative = rt.resolve_pose(node, "relative", "0.002521;-0.003793;0.049884;0.003317;0.001629;-0.10625;0.994333")?;
+                let relative = rt.resolve_pose(node, "relative", "0.002679;-0.003524;0.049952;-0.000404;0.000084;-0.106478;0.994315")?;
                 rt.exec_coordinated_trajectory(node, Arm::X, Arm::Y, "joint+profile_a", &target, &relative)
             })?;
             if status == Status::Failure {
@@ -357,7 +357,7 @@ fn tree_unit4_synchronous(cx: &mut Cx) -> Tick {
             let status = cx.leaf(|rt| {
                 let node = "ExecCoordinatedTrajectory_joint_profile_a_22";
                 let target = rt.resolve_pose(node, "target", "{scale_pose}")?;
-                let relative = rt.resolve_pose(node, "relative", "-0.00287;-0.001089;0.050158;0.000108;-0.000438;-0.056348;0.998411")?;
+                let relative = rt.resolve_pose(node, "relative", "-0.002758;-0.000802;0.050102;-0.000205;-0.000077;-0.060657;0.998159")?;
                 rt.exec_coordinated_trajectory(node, Arm::X, Arm::Y, "joint+profile_a", &target, &relative)
             })?;
             if status == Status::Failure {

@@ -33,14 +33,14 @@ fn pose(text: &str) -> Pose {
 fn world() -> World {
     World {
         robots: Robots {
-            bases: [pose("0.1;-0.4;0.817598;0;0;0;1"), pose("0.1;0.4;0.817598;0;0;0;1")],
+            bases: [pose("0.1;-0.3;0.817598;0;0;0;1"), pose("0.1;0.3;0.817598;0;0;0;1")],
             start: [HOME, HOME],
         },
         objects: vec![
             (
                 "box".to_owned(),
                 Object {
-                    pose: pose("0.391674;0.004484;0.875312;0.003949;0.003488;-0.040083;0.999182"),
+                    pose: pose("0.384328;-0.00033;0.883812;0.001239;-0.000915;-0.040467;0.99918"),
                     width_m: 0.04,
                     orientation_known: true,
                 },
@@ -48,7 +48,7 @@ fn world() -> World {
             (
                 "workstation".to_owned(),
                 Object {
-                    pose: pose("0.799785;-0.012349;0.812283;-0.002227;0.001276;0.048054;0.998841"),
+                    pose: pose("0.800941;-0.008481;0.808999;-0.000312;0.001124;0.045446;0.998966"),
                     width_m: 0.04,
                     orientation_known: true,
                 },
@@ -56,7 +56,7 @@ fn world() -> World {
             (
                 "screwdriver".to_owned(),
                 Object {
-                    pose: pose("0.801699;-0.408425;0.81388;-0.001532;-0.006703;-0.03283;0.999437"),
+                    pose: pose("0.808154;-0.406325;0.810327;0.000658;-0.002718;-0.03573;0.999358"),
                     width_m: 0.04,
                     orientation_known: true,
                 },
@@ -64,7 +64,7 @@ fn world() -> World {
             (
                 "tape".to_owned(),
                 Object {
-                    pose: pose("0.338098;0.486536;0.817557;-0.001215;-0.000131;0.001393;0.999998"),
+                    pose: pose("0.338022;0.486857;0.818109;-0.002157;0.002338;-0.002097;0.999993"),
                     width_m: 0.04,
                     orientation_known: true,
                 },

@@ -54,7 +54,7 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "AtPose_2";
                     let target = rt.resolve_pose(node, "target", "{box_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.010163;-0.149928;0.004266;-0.013444;-0.029832;0.690637;0.722461")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.00184;-0.15032;0.000502;0.008776;-0.026916;0.709868;0.703765")?;
                     rt.at_pose(node, Arm::X, &target, &offset, 0.01)
                 })?;
                 if status == Status::Success {
@@ -63,7 +63,7 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "ExecuteTrajectory_3";
                     let target = rt.resolve_pose(node, "target", "{box_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.010163;-0.149928;0.004266;-0.013444;-0.029832;0.690637;0.722461")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.00184;-0.15032;0.000502;0.008776;-0.026916;0.709868;0.703765")?;
                     rt.execute_trajectory(node, Arm::X, &target, &offset)
                 })?;
                 if status == Status::Success {
@@ -108,7 +108,7 @@ fn tree_unit2_synchronous(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "AtPose_6";
                     let target = rt.resolve_pose(node, "target", "{box_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "0.004003;0.148145;0.010431;-0.03741;0.037561;-0.723624;0.688155")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.005036;0.148347;0.006302;-0.016984;-0.002878;-0.705433;0.708568")?;
                     rt.at_pose(node, Arm::Y, &target, &offset, 0.01)
                 })?;
                 if status == Status::Success {
@@ -117,7 +117,7 @@ fn tree_unit2_synchronous(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "ExecuteTrajectory_7";
                     let target = rt.resolve_pose(node, "target", "{box_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "0.004003;0.148145;0.010431;-0.03741;0.037561;-0.723624;0.688155")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.005036;0.148347;0.006302;-0.016984;-0.002878;-0.705433;0.708568")?;
                     rt.execute_trajectory(node, Arm::Y, &target, &offset)
                 })?;
                 if status == Status::Success {
@@ -151,7 +151,7 @@ fn tree_unit2_synchronous(cx: &mut Cx) -> Tick {
             let status = cx.leaf(|rt| {
                 let node = "ExecCoordinatedTrajectory_box_10";
                 let target = rt.resolve_pose(node, "target", "{workstation_pose}")?;
-                let relative = rt.resolve_pose(node, "relative", "0.000766;-0.000874;0.109125;0.00176;0.009802;-0.077434;0.996948")?;
+                let relative = rt.resolve_pose(node, "relative", "-0.001622;-0.009684;0.110452;-0.00464;0.002862;-0.063272;0.997981")?;
                 rt.exec_coordinated_trajectory(node, Arm::X, Arm::Y, "box", &target, &relative)
             })?;
             if status == Status::Failure {

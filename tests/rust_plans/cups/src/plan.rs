@@ -54,7 +54,7 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "AtPose_2";
                     let target = rt.resolve_pose(node, "target", "{cup_1_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.069993;0.001751;-0.000397;-0.003686;0.17659;0.004997;0.984265")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.069994;0.001762;-0.000215;-0.00168;0.17781;0.005288;0.984049")?;
                     rt.at_pose(node, Arm::X, &target, &offset, 0.01)
                 })?;
                 if status == Status::Success {
@@ -63,7 +63,7 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "ExecuteTrajectory_3";
                     let target = rt.resolve_pose(node, "target", "{cup_1_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.069993;0.001751;-0.000397;-0.003686;0.17659;0.004997;0.984265")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.069994;0.001762;-0.000215;-0.00168;0.17781;0.005288;0.984049")?;
                     rt.execute_trajectory(node, Arm::X, &target, &offset)
                 })?;
                 if status == Status::Success {
@@ -98,7 +98,7 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "AtPose_6";
                     let target = rt.resolve_pose(node, "target", "{plate_1_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.065243;0.012999;0.059932;0.017054;0.177337;-0.103466;0.978548")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.065599;0.012896;0.059758;0.017415;0.176868;-0.100544;0.978931")?;
                     rt.at_pose(node, Arm::X, &target, &offset, 0.01)
                 })?;
                 if status == Status::Success {
@@ -107,7 +107,7 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "ExecuteTrajectory_7";
                     let target = rt.resolve_pose(node, "target", "{plate_1_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.065243;0.012999;0.059932;0.017054;0.177337;-0.103466;0.978548")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.065599;0.012896;0.059758;0.017415;0.176868;-0.100544;0.978931")?;
                     rt.execute_trajectory(node, Arm::X, &target, &offset)
                 })?;
                 if status == Status::Success {
@@ -162,7 +162,7 @@ fn tree_unit3_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "AtPose_10";
                     let target = rt.resolve_pose(node, "target", "{cup_2_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.071164;0.002607;0.003335;-0.024097;0.21501;-0.020568;0.976098")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.071181;0.002232;0.003241;-0.027016;0.214324;-0.018414;0.976215")?;
                     rt.at_pose(node, Arm::Y, &target, &offset, 0.01)
                 })?;
                 if status == Status::Success {
@@ -171,7 +171,7 @@ fn tree_unit3_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "ExecuteTrajectory_11";
                     let target = rt.resolve_pose(node, "target", "{cup_2_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.071164;0.002607;0.003335;-0.024097;0.21501;-0.020568;0.976098")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.071181;0.002232;0.003241;-0.027016;0.214324;-0.018414;0.976215")?;
                     rt.execute_trajectory(node, Arm::Y, &target, &offset)
                 })?;
                 if status == Status::Success {
@@ -206,7 +206,7 @@ fn tree_unit3_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "AtPose_14";
                     let target = rt.resolve_pose(node, "target", "{plate_2_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.071431;0.010267;0.064031;-0.020214;0.220148;-0.05509;0.9737")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.071676;0.009771;0.063137;-0.019019;0.215055;-0.052659;0.974996")?;
                     rt.at_pose(node, Arm::Y, &target, &offset, 0.01)
                 })?;
                 if status == Status::Success {
@@ -215,7 +215,7 @@ fn tree_unit3_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "ExecuteTrajectory_15";
                     let target = rt.resolve_pose(node, "target", "{plate_2_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.071431;0.010267;0.064031;-0.020214;0.220148;-0.05509;0.9737")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.071676;0.009771;0.063137;-0.019019;0.215055;-0.052659;0.974996")?;
                     rt.execute_trajectory(node, Arm::Y, &target, &offset)
                 })?;
                 if status == Status::Success {

@@ -33,7 +33,7 @@ fn pose(text: &str) -> Pose {
 fn world() -> World {
     World {
         robots: Robots {
-            bases: [pose("0.1;-0.4;0.797596;0;0;0;1"), pose("0.1;0.4;0.797596;0;0;0;1")],
+            bases: [pose("0.1;-0.3;0.797596;0;0;0;1"), pose("0.1;0.3;0.797596;0;0;0;1")],
             start: [HOME, HOME],
         },
         objects: vec![

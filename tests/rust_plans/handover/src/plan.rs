@@ -176,7 +176,7 @@ fn tree_unit3_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "AtPose_12";
                     let target = rt.resolve_pose(node, "target", "{coaster_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "0.016941;0.059903;0.053892;-0.017751;0.007675;-0.720859;0.692811")?;
+                    let offset = rt.resolve_pose(node, "offset", "0.016903;0.059906;0.053892;-0.017751;0.007675;-0.72086;0.692811")?;
                     rt.at_pose(node, Arm::Y, &target, &offset, 0.01)
                 })?;
                 if status == Status::Success {
@@ -185,7 +185,7 @@ fn tree_unit3_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "ExecuteTrajectory_13";
                     let target = rt.resolve_pose(node, "target", "{coaster_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "0.016941;0.059903;0.053892;-0.017751;0.007675;-0.720859;0.692811")?;
+                    let offset = rt.resolve_pose(node, "offset", "0.016903;0.059906;0.053892;-0.017751;0.007675;-0.72086;0.692811")?;
                     rt.execute_trajectory(node, Arm::Y, &target, &offset)
                 })?;
                 if status == Status::Success {

@@ -46,7 +46,7 @@ fn tree_unit1_synchronous(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "AtPose_2";
                     let target = rt.resolve_pose(node, "target", "{pan_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "0.001354;-0.170724;-0.002477;0.003425;-0.027453;0.710482;0.703171")?;
+                    let offset = rt.resolve_pose(node, "offset", "0.000855;-0.170724;-0.002692;0.007024;-0.024702;0.709461;0.704276")?;
                     rt.at_pose(node, Arm::X, &target, &offset, 0.01)
                 })?;
                 if status == Status::Success {
@@ -55,7 +55,7 @@ fn tree_unit1_synchronous(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "ExecuteTrajectory_3";
                     let target = rt.resolve_pose(node, "target", "{pan_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "0.001354;-0.170724;-0.002477;0.003425;-0.027453;0.710482;0.703171")?;
+                    let offset = rt.resolve_pose(node, "offset", "0.000855;-0.170724;-0.002692;0.007024;-0.024702;0.709461;0.704276")?;
                     rt.execute_trajectory(node, Arm::X, &target, &offset)
                 })?;
                 if status == Status::Success {
@@ -90,7 +90,7 @@ fn tree_unit1_synchronous(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "AtPose_6";
                     let target = rt.resolve_pose(node, "target", "{pan_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.002834;0.170446;0.001601;0.01012;-0.021251;-0.72209;0.691398")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.00348;0.17044;0.000568;0.007085;-0.022514;-0.720717;0.692828")?;
                     rt.at_pose(node, Arm::Y, &target, &offset, 0.01)
                 })?;
                 if status == Status::Success {
@@ -99,7 +99,7 @@ fn tree_unit1_synchronous(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "ExecuteTrajectory_7";
                     let target = rt.resolve_pose(node, "target", "{pan_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.002834;0.170446;0.001601;0.01012;-0.021251;-0.72209;0.691398")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.00348;0.17044;0.000568;0.007085;-0.022514;-0.720717;0.692828")?;
                     rt.execute_trajectory(node, Arm::Y, &target, &offset)
                 })?;
                 if status == Status::Success {
@@ -133,7 +133,7 @@ fn tree_unit1_synchronous(cx: &mut Cx) -> Tick {
             let status = cx.leaf(|rt| {
                 let node = "ExecCoordinatedTrajectory_pan_10";
                 let target = rt.resolve_pose(node, "target", "{cooker_pose}")?;
-                let relative = rt.resolve_pose(node, "relative", "-0.000223;-0.000828;0.060349;0.001369;-0.001564;-0.076669;0.997054")?;
+                let relative = rt.resolve_pose(node, "relative", "-0.000295;-0.000712;0.05999;0.000006;-0.000477;-0.081364;0.996684")?;
                 rt.exec_coordinated_trajectory(node, Arm::X, Arm::Y, "pan", &target, &relative)
             })?;
             if status == Status::Failure {

@@ -58,7 +58,7 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "AtPose_2";
                     let target = rt.resolve_pose(node, "target", "{pan_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "0.008243;0.231433;-0.013593;-0.000544;-0.014975;-0.722646;0.691056")?;
+                    let offset = rt.resolve_pose(node, "offset", "0.0002;0.23194;-0.004209;0.01079;0.002541;-0.710803;0.703303")?;
                     rt.at_pose(node, Arm::Y, &target, &offset, 0.01)
                 })?;
                 if status == Status::Success {
@@ -67,7 +67,7 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "ExecuteTrajectory_3";
                     let target = rt.resolve_pose(node, "target", "{pan_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "0.008243;0.231433;-0.013593;-0.000544;-0.014975;-0.722646;0.691056")?;
+                    let offset = rt.resolve_pose(node, "offset", "0.0002;0.23194;-0.004209;0.01079;0.002541;-0.710803;0.703303")?;
                     rt.execute_trajectory(node, Arm::Y, &target, &offset)
                 })?;
                 if status == Status::Success {
@@ -102,7 +102,7 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "AtPose_6";
                     let target = rt.resolve_pose(node, "target", "{cooker_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "0.029645;0.227626;0.042871;0.000277;0.009823;-0.752648;0.65835")?;
+                    let offset = rt.resolve_pose(node, "offset", "0.035633;0.228269;0.046431;0.011316;-0.002161;-0.759413;0.650507")?;
                     rt.at_pose(node, Arm::Y, &target, &offset, 0.01)
                 })?;
                 if status == Status::Success {
@@ -111,7 +111,7 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "ExecuteTrajectory_7";
                     let target = rt.resolve_pose(node, "target", "{cooker_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "0.029645;0.227626;0.042871;0.000277;0.009823;-0.752648;0.65835")?;
+                    let offset = rt.resolve_pose(node, "offset", "0.035633;0.228269;0.046431;0.011316;-0.002161;-0.759413;0.650507")?;
                     rt.execute_trajectory(node, Arm::Y, &target, &offset)
                 })?;
                 if status == Status::Success {
@@ -149,7 +149,7 @@ fn tree_unit2_uncoordinated(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "AtPose_9";
                     let target = rt.resolve_pose(node, "target", "{cover_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.002412;-0.001904;0.037411;0.019727;-0.02337;0.000204;0.999532")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.001688;-0.000978;0.037486;0.006635;-0.014147;0.023784;0.999595")?;
                     rt.at_pose(node, Arm::X, &target, &offset, 0.01)
                 })?;
                 if status == Status::Success {
@@ -158,7 +158,7 @@ fn tree_unit2_uncoordinated(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "ExecuteTrajectory_10";
                     let target = rt.resolve_pose(node, "target", "{cover_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.002412;-0.001904;0.037411;0.019727;-0.02337;0.000204;0.999532")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.001688;-0.000978;0.037486;0.006635;-0.014147;0.023784;0.999595")?;
                     rt.execute_trajectory(node, Arm::X, &target, &offset)
                 })?;
                 if status == Status::Success {
@@ -207,7 +207,7 @@ fn tree_unit3_sequential(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "AtPose_13";
                             let target = rt.resolve_pose(node, "target", "{pan_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.012632;-0.002894;0.09309;0.045844;-0.031043;0.014606;0.998359")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.000288;0.002527;0.092714;0.008012;-0.004452;0.05677;0.998345")?;
                             rt.at_pose(node, Arm::X, &target, &offset, 0.01)
                         })?;
                         if status == Status::Success {
@@ -216,7 +216,7 @@ fn tree_unit3_sequential(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "ExecuteTrajectory_14";
                             let target = rt.resolve_pose(node, "target", "{pan_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.012632;-0.002894;0.09309;0.045844;-0.031043;0.014606;0.998359")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.000288;0.002527;0.092714;0.008012;-0.004452;0.05677;0.998345")?;
                             rt.execute_trajectory(node, Arm::X, &target, &offset)
                         })?;
                         if status == Status::Success {
@@ -251,7 +251,7 @@ fn tree_unit3_sequential(cx: &mut Cx) -> Tick {
                             }
                             let status = cx.leaf(|rt| {
                                 let node = "ObjectAt_cover_16";
-                                let relative = rt.resolve_pose(node, "relative", "-0.009711;0.001015;0.055872;0.025793;-0.007976;0.014854;0.999525")?;
+                                let relative = rt.resolve_pose(node, "relative", "0.000619;0.003643;0.055205;0.000688;0.009488;0.033086;0.999407")?;
                                 rt.object_at(node, "cover", "pan", &relative, 0.01)
                             })?;
                             if status == Status::Failure {

@@ -16,6 +16,10 @@ pub fn run(cx: &mut Cx) -> Tick {
 fn tree_main(cx: &mut Cx) -> Tick {
     cx.enter("Main");
     let status = 'sequence1: {
+        let status = tree_unit1_grasps_uncoordinated(cx)?;
+        if status == Status::Failure {
+            break 'sequence1 Status::Failure;
+        }
         let status = tree_unit1_sequential(cx)?;
         if status == Status::Failure {
             break 'sequence1 Status::Failure;
@@ -38,9 +42,9 @@ fn tree_main(cx: &mut Cx) -> Tick {
     Ok(status)
 }
 
-/// The subtree `Unit1_sequential`.
-fn tree_unit1_sequential(cx: &mut Cx) -> Tick {
-    cx.enter("Unit1_sequential");
+/// The subtree `Unit1_grasps_uncoordinated`.
+fn tree_unit1_grasps_uncoordinated(cx: &mut Cx) -> Tick {
+    cx.enter("Unit1_grasps_uncoordinated");
     let status = {
         cx.parallel_begin();
         let mut counts = (0, 0);
@@ -48,8 +52,8 @@ fn tree_unit1_sequential(cx: &mut Cx) -> Tick {
             let status = 'sequence2: {
                 let status = 'sequence3: {
                     let status = cx.leaf(|rt| {
-                        let node = "DetectObject_bottle_1";
-                        rt.detect_object(node, "bottle", "bottle_pose")
+                        let node = "DetectObject_cup_1";
+                        rt.detect_object(node, "cup", "cup_pose")
                     })?;
                     if status == Status::Failure {
                         break 'sequence3 Status::Failure;
@@ -57,18 +61,18 @@ fn tree_unit1_sequential(cx: &mut Cx) -> Tick {
                     let status = 'fallback4: {
                         let status = cx.leaf(|rt| {
                             let node = "AtPose_2";
-                            let target = rt.resolve_pose(node, "target", "{bottle_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.065273;-0.003327;0.000916;0.016471;0.190822;-0.023607;0.981203")?;
-                            rt.at_pose(node, Arm::Y, &target, &offset, 0.01)
+                            let target = rt.resolve_pose(node, "target", "{cup_pose}")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.071797;-0.000769;-0.002278;-0.011773;0.176777;0.006074;0.984162")?;
+                            rt.at_pose(node, Arm::X, &target, &offset, 0.01)
                         })?;
                         if status == Status::Success {
                             break 'fallback4 Status::Success;
                         }
                         let status = cx.leaf(|rt| {
                             let node = "ExecuteTrajectory_3";
-                            let target = rt.resolve_pose(node, "target", "{bottle_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.065273;-0.003327;0.000916;0.016471;0.190822;-0.023607;0.981203")?;
-                            rt.execute_trajectory(node, Arm::Y, &target, &offset)
+                            let target = rt.resolve_pose(node, "target", "{cup_pose}")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.071797;-0.000769;-0.002278;-0.011773;0.176777;0.006074;0.984162")?;
+                            rt.execute_trajectory(node, Arm::X, &target, &offset)
                         })?;
                         if status == Status::Success {
                             break 'fallback4 Status::Success;
@@ -84,39 +88,141 @@ fn tree_unit1_sequential(cx: &mut Cx) -> Tick {
                     break 'sequence2 Status::Failure;
                 }
                 let status = cx.leaf(|rt| {
-                    let node = "Grasp_bottle_4";
-                    rt.grasp(node, Arm::Y, "bottle", 20.0)
+                    let node = "Grasp_cup_4";
+                    rt.grasp(node, Arm::X, "cup", 20.0)
                 })?;
                 if status == Status::Failure {
                     break 'sequence2 Status::Failure;
                 }
+                let status = 'sequence5: {
+                    let status = 'fallback6: {
+                        let status = cx.leaf(|rt| {
+                            let node = "AtPose_5";
+                            let target = rt.resolve_pose(node, "target", "0.441878;-0.097527;0.907076;-0.000055;-0.000277;-0.040184;0.999192")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.071797;-0.000769;-0.002278;-0.011773;0.176777;0.006074;0.984162")?;
+                            rt.at_pose(node, Arm::X, &target, &offset, 0.01)
+                        })?;
+                        if status == Status::Success {
+                            break 'fallback6 Status::Success;
+                        }
+                        let status = cx.leaf(|rt| {
+                            let node = "ExecuteTrajectory_6";
+                            let target = rt.resolve_pose(node, "target", "0.441878;-0.097527;0.907076;-0.000055;-0.000277;-0.040184;0.999192")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.071797;-0.000769;-0.002278;-0.011773;0.176777;0.006074;0.984162")?;
+                            rt.execute_trajectory(node, Arm::X, &target, &offset)
+                        })?;
+                        if status == Status::Success {
+                            break 'fallback6 Status::Success;
+                        }
+                        Status::Failure
+                    };
+                    if status == Status::Failure {
+                        break 'sequence5 Status::Failure;
+                    }
+                    Status::Success
+                };
+                if status == Status::Failure {
+                    break 'sequence2 Status::Failure;
+                }
+                Status::Success
+            };
+            if let Some(decided) = cx.parallel_step(&mut counts, status, 2, 2) {
+                break 'parallel1 Some(decided);
+            }
+            let status = 'sequence7: {
+                let status = 'sequence8: {
+                    let status = cx.leaf(|rt| {
+                        let node = "DetectObject_bottle_7";
+                        rt.detect_object(node, "bottle", "bottle_pose")
+                    })?;
+                    if status == Status::Failure {
+                        break 'sequence8 Status::Failure;
+                    }
+                    let status = 'fallback9: {
+                        let status = cx.leaf(|rt| {
+                            let node = "AtPose_8";
+                            let target = rt.resolve_pose(node, "target", "{bottle_pose}")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.065277;-0.003331;0.00054;0.024291;0.549388;-0.015406;0.835072")?;
+                            rt.at_pose(node, Arm::Y, &target, &offset, 0.01)
+                        })?;
+                        if status == Status::Success {
+                            break 'fallback9 Status::Success;
+                        }
+                        let status = cx.leaf(|rt| {
+                            let node = "ExecuteTrajectory_9";
+                            let target = rt.resolve_pose(node, "target", "{bottle_pose}")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.065277;-0.003331;0.00054;0.024291;0.549388;-0.015406;0.835072")?;
+                            rt.execute_trajectory(node, Arm::Y, &target, &offset)
+                        })?;
+                        if status == Status::Success {
+                            break 'fallback9 Status::Success;
+                        }
+                        Status::Failure
+                    };
+                    if status == Status::Failure {
+                        break 'sequence8 Status::Failure;
+                    }
+                    Status::Success
+                };
+                if status == Status::Failure {
+                    break 'sequence7 Status::Failure;
+                }
+                let status = cx.leaf(|rt| {
+                    let node = "Grasp_bottle_10";
+                    rt.grasp(node, Arm::Y, "bottle", 20.0)
+                })?;
+                if status == Status::Failure {
+                    break 'sequence7 Status::Failure;
+                }
+                Status::Success
+            };
+            if let Some(decided) = cx.parallel_step(&mut counts, status, 2, 2) {
+                break 'parallel1 Some(decided);
+            }
+            None
+        };
+        cx.parallel_end();
+        decided.unwrap_or(if counts.0 >= 2 { Status::Success } else { Status::Failure })
+    };
+    cx.leave();
+    Ok(status)
+}
+
+/// The subtree `Unit1_sequential`.
+fn tree_unit1_sequential(cx: &mut Cx) -> Tick {
+    cx.enter("Unit1_sequential");
+    let status = {
+        cx.parallel_begin();
+        let mut counts = (0, 0);
+        let decided = 'parallel1: {
+            let status = 'sequence2: {
                 let status = {
                     let mut guard = cx.retry_begin(None);
                     loop {
-                        let status = 'sequence5: {
+                        let status = 'sequence3: {
                             let status = cx.leaf(|rt| {
-                                let node = "DetectObject_cup_5";
+                                let node = "DetectObject_cup_11";
                                 rt.detect_object(node, "cup", "cup_pose")
                             })?;
                             if status == Status::Failure {
-                                break 'sequence5 Status::Failure;
+                                break 'sequence3 Status::Failure;
                             }
                             let status = cx.leaf(|rt| {
-                                let node = "ExecuteTrajectory_6";
+                                let node = "ExecuteTrajectory_12";
                                 let target = rt.resolve_pose(node, "target", "{cup_pose}")?;
-                                let offset = rt.resolve_pose(node, "offset", "-0.033592;0.12294;0.09113;0.404014;0.056152;0.12787;0.904029")?;
+                                let offset = rt.resolve_pose(node, "offset", "-0.028914;0.144524;0.08464;0.599971;0.180065;0.438768;0.644278")?;
                                 rt.execute_trajectory(node, Arm::Y, &target, &offset)
                             })?;
                             if status == Status::Failure {
-                                break 'sequence5 Status::Failure;
+                                break 'sequence3 Status::Failure;
                             }
                             let status = cx.leaf(|rt| {
-                                let node = "ObjectAt_bottle_7";
-                                let relative = rt.resolve_pose(node, "relative", "0.028242;0.12727;0.111873;0.407255;-0.129056;0.070638;0.901387")?;
+                                let node = "ObjectAt_bottle_13";
+                                let relative = rt.resolve_pose(node, "relative", "0.028312;0.127839;0.111461;0.729197;-0.223493;0.051086;0.644758")?;
                                 rt.object_at(node, "bottle", "cup", &relative, 0.01)
                             })?;
                             if status == Status::Failure {
-                                break 'sequence5 Status::Failure;
+                                break 'sequence3 Status::Failure;
                             }
                             Status::Success
                         };
@@ -132,7 +238,7 @@ fn tree_unit1_sequential(cx: &mut Cx) -> Tick {
                     break 'sequence2 Status::Failure;
                 }
                 let status = cx.leaf(|rt| {
-                    let node = "MotionPattern_bottle_8";
+                    let node = "MotionPattern_bottle_14";
                     rt.motion_pattern(node, Arm::Y, "bottle", "pour", "cup")
                 })?;
                 if status == Status::Failure {
@@ -143,69 +249,25 @@ fn tree_unit1_sequential(cx: &mut Cx) -> Tick {
             if let Some(decided) = cx.parallel_step(&mut counts, status, 2, 2) {
                 break 'parallel1 Some(decided);
             }
-            let status = 'sequence6: {
-                let status = 'sequence7: {
-                    let status = cx.leaf(|rt| {
-                        let node = "DetectObject_cup_9";
-                        rt.detect_object(node, "cup", "cup_pose")
-                    })?;
-                    if status == Status::Failure {
-                        break 'sequence7 Status::Failure;
-                    }
-                    let status = 'fallback8: {
-                        let status = cx.leaf(|rt| {
-                            let node = "AtPose_10";
-                            let target = rt.resolve_pose(node, "target", "{cup_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.071791;-0.000994;-0.002354;-0.016632;0.176207;0.006636;0.98419")?;
-                            rt.at_pose(node, Arm::X, &target, &offset, 0.01)
-                        })?;
-                        if status == Status::Success {
-                            break 'fallback8 Status::Success;
-                        }
-                        let status = cx.leaf(|rt| {
-                            let node = "ExecuteTrajectory_11";
-                            let target = rt.resolve_pose(node, "target", "{cup_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.071791;-0.000994;-0.002354;-0.016632;0.176207;0.006636;0.98419")?;
-                            rt.execute_trajectory(node, Arm::X, &target, &offset)
-                        })?;
-                        if status == Status::Success {
-                            break 'fallback8 Status::Success;
-                        }
-                        Status::Failure
-                    };
-                    if status == Status::Failure {
-                        break 'sequence7 Status::Failure;
-                    }
-                    Status::Success
-                };
-                if status == Status::Failure {
-                    break 'sequence6 Status::Failure;
-                }
-                let status = cx.leaf(|rt| {
-                    let node = "Grasp_cup_12";
-                    rt.grasp(node, Arm::X, "cup", 20.0)
-                })?;
-                if status == Status::Failure {
-                    break 'sequence6 Status::Failure;
-                }
+            let status = 'sequence4: {
                 let status = {
                     let mut guard = cx.retry_begin(None);
                     loop {
-                        let status = 'sequence9: {
+                        let status = 'sequence5: {
                             let status = cx.leaf(|rt| {
-                                let node = "KeepGrasp_cup_13";
+                                let node = "KeepGrasp_cup_15";
                                 rt.keep_grasp(node, Arm::X, "cup")
                             })?;
                             if status == Status::Failure {
-                                break 'sequence9 Status::Failure;
+                                break 'sequence5 Status::Failure;
                             }
                             let status = cx.leaf(|rt| {
-                                let node = "ObjectAt_bottle_14";
-                                let relative = rt.resolve_pose(node, "relative", "0.028242;0.12727;0.111873;0.407255;-0.129056;0.070638;0.901387")?;
+                                let node = "ObjectAt_bottle_16";
+                                let relative = rt.resolve_pose(node, "relative", "0.028312;0.127839;0.111461;0.729197;-0.223493;0.051086;0.644758")?;
                                 rt.object_at(node, "bottle", "cup", &relative, 0.01)
                             })?;
                             if status == Status::Failure {
-                                break 'sequence9 Status::Failure;
+                                break 'sequence5 Status::Failure;
                             }
                             Status::Success
                         };
@@ -218,7 +280,7 @@ fn tree_unit1_sequential(cx: &mut Cx) -> Tick {
                     }
                 };
                 if status == Status::Failure {
-                    break 'sequence6 Status::Failure;
+                    break 'sequence4 Status::Failure;
                 }
                 Status::Success
             };
@@ -237,15 +299,63 @@ fn tree_unit1_sequential(cx: &mut Cx) -> Tick {
 /// The subtree `Unit2_uncoordinated`.
 fn tree_unit2_uncoordinated(cx: &mut Cx) -> Tick {
     cx.enter("Unit2_uncoordinated");
-    let status = 'sequence1: {
-        let status = cx.leaf(|rt| {
-            let node = "KeepGrasp_cup_15";
-            rt.keep_grasp(node, Arm::X, "cup")
-        })?;
-        if status == Status::Failure {
-            break 'sequence1 Status::Failure;
-        }
-        Status::Success
+    let status = {
+        cx.parallel_begin();
+        let mut counts = (0, 0);
+        let decided = 'parallel1: {
+            let status = 'sequence2: {
+                let status = cx.leaf(|rt| {
+                    let node = "KeepGrasp_cup_17";
+                    rt.keep_grasp(node, Arm::X, "cup")
+                })?;
+                if status == Status::Failure {
+                    break 'sequence2 Status::Failure;
+                }
+                Status::Success
+            };
+            if let Some(decided) = cx.parallel_step(&mut counts, status, 2, 2) {
+                break 'parallel1 Some(decided);
+            }
+            let status = 'sequence3: {
+                let status = 'sequence4: {
+                    let status = 'fallback5: {
+                        let status = cx.leaf(|rt| {
+                            let node = "AtPose_18";
+                            let target = rt.resolve_pose(node, "target", "0.534352;0.353868;0.917651;0.000138;-0.000069;0.034985;0.999388")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.065277;-0.003331;0.00054;0.024291;0.549388;-0.015406;0.835072")?;
+                            rt.at_pose(node, Arm::Y, &target, &offset, 0.01)
+                        })?;
+                        if status == Status::Success {
+                            break 'fallback5 Status::Success;
+                        }
+                        let status = cx.leaf(|rt| {
+                            let node = "ExecuteTrajectory_19";
+                            let target = rt.resolve_pose(node, "target", "0.534352;0.353868;0.917651;0.000138;-0.000069;0.034985;0.999388")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.065277;-0.003331;0.00054;0.024291;0.549388;-0.015406;0.835072")?;
+                            rt.execute_trajectory(node, Arm::Y, &target, &offset)
+                        })?;
+                        if status == Status::Success {
+                            break 'fallback5 Status::Success;
+                        }
+                        Status::Failure
+                    };
+                    if status == Status::Failure {
+                        break 'sequence4 Status::Failure;
+                    }
+                    Status::Success
+                };
+                if status == Status::Failure {
+                    break 'sequence3 Status::Failure;
+                }
+                Status::Success
+            };
+            if let Some(decided) = cx.parallel_step(&mut counts, status, 2, 2) {
+                break 'parallel1 Some(decided);
+            }
+            None
+        };
+        cx.parallel_end();
+        decided.unwrap_or(if counts.0 >= 2 { Status::Success } else { Status::Failure })
     };
     cx.leave();
     Ok(status)
@@ -256,9 +366,39 @@ fn tree_unit3_one_arm(cx: &mut Cx) -> Tick {
     cx.enter("Unit3_one_arm");
     let status = 'sequence1: {
         let status = cx.leaf(|rt| {
-            let node = "Release_bottle_16";
+            let node = "Release_bottle_20";
             rt.release(node, Arm::Y, "bottle")
         })?;
+        if status == Status::Failure {
+            break 'sequence1 Status::Failure;
+        }
+        let status = 'sequence2: {
+            let status = 'fallback3: {
+                let status = cx.leaf(|rt| {
+                    let node = "AtPose_21";
+                    let target = rt.resolve_pose(node, "target", "0.434853;-0.099452;0.842584;0.000307;0.000276;-0.025871;0.999665")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.071797;-0.000769;-0.002278;-0.011773;0.176777;0.006074;0.984162")?;
+                    rt.at_pose(node, Arm::X, &target, &offset, 0.01)
+                })?;
+                if status == Status::Success {
+                    break 'fallback3 Status::Success;
+                }
+                let status = cx.leaf(|rt| {
+                    let node = "ExecuteTrajectory_22";
+                    let target = rt.resolve_pose(node, "target", "0.434853;-0.099452;0.842584;0.000307;0.000276;-0.025871;0.999665")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.071797;-0.000769;-0.002278;-0.011773;0.176777;0.006074;0.984162")?;
+                    rt.execute_trajectory(node, Arm::X, &target, &offset)
+                })?;
+                if status == Status::Success {
+                    break 'fallback3 Status::Success;
+                }
+                Status::Failure
+            };
+            if status == Status::Failure {
+                break 'sequence2 Status::Failure;
+            }
+            Status::Success
+        };
         if status == Status::Failure {
             break 'sequence1 Status::Failure;
         }
@@ -273,7 +413,7 @@ fn tree_unit4_idle(cx: &mut Cx) -> Tick {
     cx.enter("Unit4_idle");
     let status = 'sequence1: {
         let status = cx.leaf(|rt| {
-            let node = "Release_cup_17";
+            let node = "Release_cup_23";
             rt.release(node, Arm::X, "cup")
         })?;
         if status == Status::Failure {

@@ -33,14 +33,14 @@ fn pose(text: &str) -> Pose {
 fn world() -> World {
     World {
         robots: Robots {
-            bases: [pose("0.1;-0.4;0.79933;0;0;0;1"), pose("0.1;0.4;0.79933;0;0;0;1")],
+            bases: [pose("0.1;-0.3;0.79933;0;0;0;1"), pose("0.1;0.3;0.79933;0;0;0;1")],
             start: [HOME, HOME],
         },
         objects: vec![
             (
                 "profile_b1".to_owned(),
                 Object {
-                    pose: pose("0.432092;-0.21761;0.807641;0.000045;-0.000174;-0.039684;0.999212"),
+                    pose: pose("0.432058;-0.217621;0.80766;-0.000239;-0.000155;-0.039816;0.999207"),
                     width_m: 0.04,
                     orientation_known: true,
                 },
@@ -48,7 +48,7 @@ fn world() -> World {
             (
                 "ink_blue".to_owned(),
                 Object {
-                    pose: pose("0.678547;-0.3263;0.800178;0.000097;0.000026;0.039768;0.999209"),
+                    pose: pose("0.678536;-0.326272;0.800053;0.000074;-0.00007;0.039191;0.999232"),
                     width_m: 0.04,
                     orientation_known: true,
                 },
@@ -56,7 +56,7 @@ fn world() -> World {
             (
                 "profile_c".to_owned(),
                 Object {
-                    pose: pose("0.457274;0.234229;0.807718;0.000029;-0.000713;-0.034083;0.999419"),
+                    pose: pose("0.457291;0.234248;0.807617;-0.000043;-0.000218;-0.033827;0.999428"),
                     width_m: 0.04,
                     orientation_known: true,
                 },
@@ -64,7 +64,7 @@ fn world() -> World {
             (
                 "ink_yellow".to_owned(),
                 Object {
-                    pose: pose("0.655244;0.33936;0.8002;-0.000051;0.000223;0.002573;0.999997"),
+                    pose: pose("0.655167;0.339209;0.800076;-0.000135;0.000283;0.002229;0.999997"),
                     width_m: 0.04,
                     orientation_known: true,
                 },
@@ -72,7 +72,7 @@ fn world() -> World {
             (
                 "screwdriver".to_owned(),
                 Object {
-                    pose: pose("0.817423;-0.431969;0.807582;0.000247;-0.000233;0.045297;0.998974"),
+                    pose: pose("0.817543;-0.432052;0.807632;0.000555;-0.000045;0.045691;0.998955"),
                     width_m: 0.04,
                     orientation_known: true,
                 },
@@ -80,7 +80,7 @@ fn world() -> World {
             (
                 "tape".to_owned(),
                 Object {
-                    pose: pose("0.337856;0.455006;0.817736;0.00035;-0.000042;-0.037274;0.999305"),
+                    pose: pose("0.337873;0.454918;0.817615;-0.000073;0.000151;-0.037734;0.999288"),
                     width_m: 0.04,
                     orientation_known: true,
                 },

@@ -50,7 +50,7 @@ fn tree_unit1_uncoordinated(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "AtPose_2";
                             let target = rt.resolve_pose(node, "target", "{profile_b1_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "0.000442;0.001653;0.039857;-0.015446;-0.012894;0.729232;0.683971")?;
+                            let offset = rt.resolve_pose(node, "offset", "0.000333;0.001748;0.039854;-0.017159;-0.01295;0.730548;0.682523")?;
                             rt.at_pose(node, Arm::X, &target, &offset, 0.01)
                         })?;
                         if status == Status::Success {
@@ -59,7 +59,7 @@ fn tree_unit1_uncoordinated(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "ExecuteTrajectory_3";
                             let target = rt.resolve_pose(node, "target", "{profile_b1_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "0.000442;0.001653;0.039857;-0.015446;-0.012894;0.729232;0.683971")?;
+                            let offset = rt.resolve_pose(node, "offset", "0.000333;0.001748;0.039854;-0.017159;-0.01295;0.730548;0.682523")?;
                             rt.execute_trajectory(node, Arm::X, &target, &offset)
                         })?;
                         if status == Status::Success {
@@ -94,7 +94,7 @@ fn tree_unit1_uncoordinated(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "AtPose_6";
                             let target = rt.resolve_pose(node, "target", "{ink_blue_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "0.00995;0.010411;0.062425;-0.017886;-0.016579;0.667971;0.743788")?;
+                            let offset = rt.resolve_pose(node, "offset", "0.010144;0.010765;0.06242;-0.018023;-0.011353;0.671978;0.740265")?;
                             rt.at_pose(node, Arm::X, &target, &offset, 0.01)
                         })?;
                         if status == Status::Success {
@@ -103,7 +103,7 @@ fn tree_unit1_uncoordinated(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "ExecuteTrajectory_7";
                             let target = rt.resolve_pose(node, "target", "{ink_blue_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "0.00995;0.010411;0.062425;-0.017886;-0.016579;0.667971;0.743788")?;
+                            let offset = rt.resolve_pose(node, "offset", "0.010144;0.010765;0.06242;-0.018023;-0.011353;0.671978;0.740265")?;
                             rt.execute_trajectory(node, Arm::X, &target, &offset)
                         })?;
                         if status == Status::Success {
@@ -137,7 +137,7 @@ fn tree_unit1_uncoordinated(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "AtPose_9";
                             let target = rt.resolve_pose(node, "target", "{profile_c_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.002812;0.000131;0.040399;-0.004873;-0.014225;-0.727753;0.685674")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.002795;-0.000191;0.0404;-0.002328;-0.011243;-0.726977;0.686566")?;
                             rt.at_pose(node, Arm::Y, &target, &offset, 0.01)
                         })?;
                         if status == Status::Success {
@@ -146,7 +146,7 @@ fn tree_unit1_uncoordinated(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "ExecuteTrajectory_10";
                             let target = rt.resolve_pose(node, "target", "{profile_c_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.002812;0.000131;0.040399;-0.004873;-0.014225;-0.727753;0.685674")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.002795;-0.000191;0.0404;-0.002328;-0.011243;-0.726977;0.686566")?;
                             rt.execute_trajectory(node, Arm::Y, &target, &offset)
                         })?;
                         if status == Status::Success {
@@ -181,7 +181,7 @@ fn tree_unit1_uncoordinated(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "AtPose_13";
                             let target = rt.resolve_pose(node, "target", "{ink_yellow_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "0.005786;-0.008707;0.063103;-0.003679;-0.013183;-0.735336;0.677564")?;
+                            let offset = rt.resolve_pose(node, "offset", "0.005551;-0.00919;0.06304;-0.00235;-0.011763;-0.734622;0.678371")?;
                             rt.at_pose(node, Arm::Y, &target, &offset, 0.01)
                         })?;
                         if status == Status::Success {
@@ -190,7 +190,7 @@ fn tree_unit1_uncoordinated(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "ExecuteTrajectory_14";
                             let target = rt.resolve_pose(node, "target", "{ink_yellow_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "0.005786;-0.008707;0.063103;-0.003679;-0.013183;-0.735336;0.677564")?;
+                            let offset = rt.resolve_pose(node, "offset", "0.005551;-0.00919;0.06304;-0.00235;-0.011763;-0.734622;0.678371")?;
                             rt.execute_trajectory(node, Arm::Y, &target, &offset)
                         })?;
                         if status == Status::Success {

@@ -158,6 +158,7 @@ impl Cx {
                     ..first
                 },
             );
+            rt.add_group(name.clone(), members.clone());
             unities.push(Unity {
                 name: name.clone(),
                 members: members.clone(),

@@ -62,7 +62,7 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "AtPose_2";
                     let target = rt.resolve_pose(node, "target", "{cup_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.06712;0.000991;-0.001714;0.030865;0.187361;0.028454;0.981394")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.067122;0.000716;-0.001781;0.041472;-0.328823;0.011217;0.943414")?;
                     rt.at_pose(node, Arm::X, &target, &offset, 0.01)
                 })?;
                 if status == Status::Success {
@@ -71,7 +71,7 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "ExecuteTrajectory_3";
                     let target = rt.resolve_pose(node, "target", "{cup_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.06712;0.000991;-0.001714;0.030865;0.187361;0.028454;0.981394")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.067122;0.000716;-0.001781;0.041472;-0.328823;0.011217;0.943414")?;
                     rt.execute_trajectory(node, Arm::X, &target, &offset)
                 })?;
                 if status == Status::Success {
@@ -133,7 +133,7 @@ fn tree_unit2_uncoordinated(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "AtPose_7";
                             let target = rt.resolve_pose(node, "target", "{spoon_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.03931;-0.003951;0.028864;0.017248;0.003854;0.031065;0.999361")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.039473;-0.003415;0.02871;0.012389;0.00154;0.027789;0.999536")?;
                             rt.at_pose(node, Arm::Y, &target, &offset, 0.01)
                         })?;
                         if status == Status::Success {
@@ -142,7 +142,7 @@ fn tree_unit2_uncoordinated(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "ExecuteTrajectory_8";
                             let target = rt.resolve_pose(node, "target", "{spoon_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.03931;-0.003951;0.028864;0.017248;0.003854;0.031065;0.999361")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.039473;-0.003415;0.02871;0.012389;0.00154;0.027789;0.999536")?;
                             rt.execute_trajectory(node, Arm::Y, &target, &offset)
                         })?;
                         if status == Status::Success {
@@ -199,7 +199,7 @@ fn tree_unit3_sequential(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "AtPose_11";
                             let target = rt.resolve_pose(node, "target", "{cup_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.018458;0.009443;0.087887;0.42701;0.385866;-0.5651;0.591127")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.017698;0.009033;0.088042;0.423725;0.389141;-0.565323;0.591132")?;
                             rt.at_pose(node, Arm::Y, &target, &offset, 0.01)
                         })?;
                         if status == Status::Success {
@@ -208,7 +208,7 @@ fn tree_unit3_sequential(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "ExecuteTrajectory_12";
                             let target = rt.resolve_pose(node, "target", "{cup_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.018458;0.009443;0.087887;0.42701;0.385866;-0.5651;0.591127")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.017698;0.009033;0.088042;0.423725;0.389141;-0.565323;0.591132")?;
                             rt.execute_trajectory(node, Arm::Y, &target, &offset)
                         })?;
                         if status == Status::Success {
@@ -257,7 +257,7 @@ fn tree_unit3_sequential(cx: &mut Cx) -> Tick {
                             }
                             let status = cx.leaf(|rt| {
                                 let node = "ObjectAt_spoon_16";
-                                let relative = rt.resolve_pose(node, "relative", "-0.014678;0.022957;0.041014;0.402377;0.406354;-0.578093;0.582047")?;
+                                let relative = rt.resolve_pose(node, "relative", "-0.014352;0.022547;0.041137;0.40452;0.406828;-0.577319;0.580997")?;
                                 rt.object_at(node, "spoon", "cup", &relative, 0.01)
                             })?;
                             if status == Status::Failure {
@@ -293,15 +293,63 @@ fn tree_unit3_sequential(cx: &mut Cx) -> Tick {
 /// The subtree `Unit4_uncoordinated`.
 fn tree_unit4_uncoordinated(cx: &mut Cx) -> Tick {
     cx.enter("Unit4_uncoordinated");
-    let status = 'sequence1: {
-        let status = cx.leaf(|rt| {
-            let node = "KeepGrasp_cup_17";
-            rt.keep_grasp(node, Arm::X, "cup")
-        })?;
-        if status == Status::Failure {
-            break 'sequence1 Status::Failure;
-        }
-        Status::Success
+    let status = {
+        cx.parallel_begin();
+        let mut counts = (0, 0);
+        let decided = 'parallel1: {
+            let status = 'sequence2: {
+                let status = cx.leaf(|rt| {
+                    let node = "KeepGrasp_cup_17";
+                    rt.keep_grasp(node, Arm::X, "cup")
+                })?;
+                if status == Status::Failure {
+                    break 'sequence2 Status::Failure;
+                }
+                Status::Success
+            };
+            if let Some(decided) = cx.parallel_step(&mut counts, status, 2, 2) {
+                break 'parallel1 Some(decided);
+            }
+            let status = 'sequence3: {
+                let status = 'sequence4: {
+                    let status = 'fallback5: {
+                        let status = cx.leaf(|rt| {
+                            let node = "AtPose_18";
+                            let target = rt.resolve_pose(node, "target", "0.458594;0.225658;0.797667;-0.000238;0.000163;-0.709508;0.704697")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.039473;-0.003415;0.02871;0.012389;0.00154;0.027789;0.999536")?;
+                            rt.at_pose(node, Arm::Y, &target, &offset, 0.01)
+                        })?;
+                        if status == Status::Success {
+                            break 'fallback5 Status::Success;
+                        }
+                        let status = cx.leaf(|rt| {
+                            let node = "ExecuteTrajectory_19";
+                            let target = rt.resolve_pose(node, "target", "0.458594;0.225658;0.797667;-0.000238;0.000163;-0.709508;0.704697")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.039473;-0.003415;0.02871;0.012389;0.00154;0.027789;0.999536")?;
+                            rt.execute_trajectory(node, Arm::Y, &target, &offset)
+                        })?;
+                        if status == Status::Success {
+                            break 'fallback5 Status::Success;
+                        }
+                        Status::Failure
+                    };
+                    if status == Status::Failure {
+                        break 'sequence4 Status::Failure;
+                    }
+                    Status::Success
+                };
+                if status == Status::Failure {
+                    break 'sequence3 Status::Failure;
+                }
+                Status::Success
+            };
+            if let Some(decided) = cx.parallel_step(&mut counts, status, 2, 2) {
+                break 'parallel1 Some(decided);
+            }
+            None
+        };
+        cx.parallel_end();
+        decided.unwrap_or(if counts.0 >= 2 { Status::Success } else { Status::Failure })
     };
     cx.leave();
     Ok(status)
@@ -312,14 +360,14 @@ fn tree_unit5_one_arm(cx: &mut Cx) -> Tick {
     cx.enter("Unit5_one_arm");
     let status = 'sequence1: {
         let status = cx.leaf(|rt| {
-            let node = "Release_spoon_18";
+            let node = "Release_spoon_20";
             rt.release(node, Arm::Y, "spoon")
         })?;
         if status == Status::Failure {
             break 'sequence1 Status::Failure;
         }
         let status = cx.leaf(|rt| {
-            let node = "KeepGrasp_cup_19";
+            let node = "KeepGrasp_cup_21";
             rt.keep_grasp(node, Arm::X, "cup")
         })?;
         if status == Status::Failure {
@@ -336,7 +384,7 @@ fn tree_unit6_idle(cx: &mut Cx) -> Tick {
     cx.enter("Unit6_idle");
     let status = 'sequence1: {
         let status = cx.leaf(|rt| {
-            let node = "Release_cup_20";
+            let node = "Release_cup_22";
             rt.release(node, Arm::X, "cup")
         })?;
         if status == Status::Failure {

@@ -46,7 +46,7 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "AtPose_2";
                     let target = rt.resolve_pose(node, "target", "{jug_mug_tray_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.230445;-0.001861;0.011068;0.011835;0.214811;-0.021654;0.976344")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.230661;-0.004956;-0.001255;0.014324;0.188849;-0.014115;0.9818")?;
                     rt.at_pose(node, Arm::X, &target, &offset, 0.01)
                 })?;
                 if status == Status::Success {
@@ -55,7 +55,7 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "ExecuteTrajectory_3";
                     let target = rt.resolve_pose(node, "target", "{jug_mug_tray_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.230445;-0.001861;0.011068;0.011835;0.214811;-0.021654;0.976344")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.230661;-0.004956;-0.001255;0.014324;0.188849;-0.014115;0.9818")?;
                     rt.execute_trajectory(node, Arm::X, &target, &offset)
                 })?;
                 if status == Status::Success {
@@ -82,8 +82,8 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
             let status = 'fallback5: {
                 let status = cx.leaf(|rt| {
                     let node = "AtPose_5";
-                    let target = rt.resolve_pose(node, "target", "0.582369;0.260755;0.809025;0.003464;0.018283;-0.022897;0.999565")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.230445;-0.001861;0.011068;0.011835;0.214811;-0.021654;0.976344")?;
+                    let target = rt.resolve_pose(node, "target", "0.570432;0.264706;0.79989;0.000492;0.000451;-0.027469;0.999622")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.230661;-0.004956;-0.001255;0.014324;0.188849;-0.014115;0.9818")?;
                     rt.at_pose(node, Arm::X, &target, &offset, 0.01)
                 })?;
                 if status == Status::Success {
@@ -91,8 +91,8 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
                 }
                 let status = cx.leaf(|rt| {
                     let node = "ExecuteTrajectory_6";
-                    let target = rt.resolve_pose(node, "target", "0.582369;0.260755;0.809025;0.003464;0.018283;-0.022897;0.999565")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.230445;-0.001861;0.011068;0.011835;0.214811;-0.021654;0.976344")?;
+                    let target = rt.resolve_pose(node, "target", "0.570432;0.264706;0.79989;0.000492;0.000451;-0.027469;0.999622")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.230661;-0.004956;-0.001255;0.014324;0.188849;-0.014115;0.9818")?;
                     rt.execute_trajectory(node, Arm::X, &target, &offset)
                 })?;
                 if status == Status::Success {

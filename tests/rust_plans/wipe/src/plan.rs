@@ -46,7 +46,7 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "AtPose_2";
                     let target = rt.resolve_pose(node, "target", "{sponge_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "0.001213;0.003598;0.04304;0.01154;0.027518;-0.038416;0.998816")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.003361;0.003443;0.042939;0.013388;-0.022236;-0.002413;0.99966")?;
                     rt.at_pose(node, Arm::Y, &target, &offset, 0.01)
                 })?;
                 if status == Status::Success {
@@ -55,7 +55,7 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "ExecuteTrajectory_3";
                     let target = rt.resolve_pose(node, "target", "{sponge_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "0.001213;0.003598;0.04304;0.01154;0.027518;-0.038416;0.998816")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.003361;0.003443;0.042939;0.013388;-0.022236;-0.002413;0.99966")?;
                     rt.execute_trajectory(node, Arm::Y, &target, &offset)
                 })?;
                 if status == Status::Success {
@@ -85,36 +85,6 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
         if status == Status::Failure {
             break 'sequence1 Status::Failure;
         }
-        let status = 'sequence4: {
-            let status = 'fallback5: {
-                let status = cx.leaf(|rt| {
-                    let node = "AtPose_6";
-                    let target = rt.resolve_pose(node, "target", "0.38426;0.322743;0.817374;0.004634;-0.020841;0.058337;0.998069")?;
-                    let offset = rt.resolve_pose(node, "offset", "0.001213;0.003598;0.04304;0.01154;0.027518;-0.038416;0.998816")?;
-                    rt.at_pose(node, Arm::Y, &target, &offset, 0.01)
-                })?;
-                if status == Status::Success {
-                    break 'fallback5 Status::Success;
-                }
-                let status = cx.leaf(|rt| {
-                    let node = "ExecuteTrajectory_7";
-                    let target = rt.resolve_pose(node, "target", "0.38426;0.322743;0.817374;0.004634;-0.020841;0.058337;0.998069")?;
-                    let offset = rt.resolve_pose(node, "offset", "0.001213;0.003598;0.04304;0.01154;0.027518;-0.038416;0.998816")?;
-                    rt.execute_trajectory(node, Arm::Y, &target, &offset)
-                })?;
-                if status == Status::Success {
-                    break 'fallback5 Status::Success;
-                }
-                Status::Failure
-            };
-            if status == Status::Failure {
-                break 'sequence4 Status::Failure;
-            }
-            Status::Success
-        };
-        if status == Status::Failure {
-            break 'sequence1 Status::Failure;
-        }
         Status::Success
     };
     cx.leave();
@@ -126,7 +96,7 @@ fn tree_unit2_idle(cx: &mut Cx) -> Tick {
     cx.enter("Unit2_idle");
     let status = 'sequence1: {
         let status = cx.leaf(|rt| {
-            let node = "Release_sponge_8";
+            let node = "Release_sponge_6";
             rt.release(node, Arm::Y, "sponge")
         })?;
         if status == Status::Failure {
