@@ -104,6 +104,11 @@ pub fn detect_interactions(sampled: &SampledRecording, params: &AnalysisParams) 
         })
         .collect();
     let attachments = unity::attachments(&signals, &objects, &held, params, &timing);
+    let parallel = AnalysisParams::frames(params.parallel_lift_s, rate);
+    let attachments: Vec<unity::Attachment> = attachments
+        .into_iter()
+        .filter(|attachment| !lifted_side_by_side(attachment, &candidates, parallel))
+        .collect();
     let mut unities: Vec<Unity> = Vec::new();
     let mut interactions = Vec::new();
     for side in Side::BOTH {
@@ -162,6 +167,37 @@ pub fn detect_interactions(sampled: &SampledRecording, params: &AnalysisParams) 
         runs,
         series,
     }
+}
+
+/// Whether an attachment is two objects that two hands took up side by side, each its own:
+/// each is held, longest, by a different hand; the attachment starts within `parallel` frames
+/// of the later of those two grasps; and it ends while both hands still hold their objects.
+/// While two hands lift two objects together, each hand's motion tells about both, and the
+/// objects keep their offset: co-motion alone would join them. Parts of an assembly are
+/// brought together after they are grasped, and stay together until they are let go.
+fn lifted_side_by_side(
+    attachment: &unity::Attachment,
+    candidates: &[Candidate],
+    parallel: usize,
+) -> bool {
+    // The grasp of `object` at the attachment's start that lasts longest.
+    let holder = |object: EntityId| {
+        candidates
+            .iter()
+            .filter(|candidate| {
+                candidate.object == object
+                    && candidate.start <= attachment.start + parallel
+                    && attachment.start < candidate.end
+            })
+            .max_by_key(|candidate| (candidate.end, candidate.side))
+    };
+    let (Some(a), Some(b)) = (holder(attachment.a), holder(attachment.b)) else {
+        return false;
+    };
+    a.side != b.side
+        && attachment.start < a.start.max(b.start) + parallel
+        && a.end > attachment.end
+        && b.end > attachment.end
 }
 
 fn sampled_role(sampled: &SampledRecording, role: Role) -> Option<EntityId> {

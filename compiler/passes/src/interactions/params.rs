@@ -52,6 +52,10 @@ pub struct AnalysisParams {
     pub rest_distance_std_m: f64,
     /// Shortest interaction kept (s).
     pub min_interaction_s: f64,
+    /// Two objects that two hands hold, one each, that attach within this long of the later
+    /// grasp and come apart while both are still held were taken up side by side, not one
+    /// unity (s): parts of an assembly are brought together after they are grasped.
+    pub parallel_lift_s: f64,
 }
 
 impl Default for AnalysisParams {
@@ -76,6 +80,7 @@ impl Default for AnalysisParams {
             rest_window_s: 0.8,
             rest_distance_std_m: 0.006,
             min_interaction_s: 0.15,
+            parallel_lift_s: 0.5,
         }
     }
 }
@@ -101,6 +106,7 @@ crate::named_parameters!(
     rest_window_s,
     rest_distance_std_m,
     min_interaction_s,
+    parallel_lift_s,
 );
 
 impl AnalysisParams {
