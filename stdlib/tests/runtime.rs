@@ -382,6 +382,45 @@ fn arms_too_close_stop_both_arms_and_name_the_node() {
     assert_eq!(logs[1].lock().unwrap().len(), 2);
 }
 
+/// arm_y stands low in front of arm_x; arm_x's direct path to the far target (with every
+/// elbow it has there) sweeps through it, so the motion goes round, over it, instead of
+/// stopping; with no way round (`via_lift_m` 0) it is the stop it was.
+#[test]
+fn a_motion_whose_direct_path_meets_the_other_arm_goes_round() {
+    let run = |config: Config| {
+        let mut runtime = Runtime::simulated(Robots::side_by_side(0.0), config);
+        for (node, arm, place) in [
+            ("park", Arm::Y, at(0.35, -0.1, 0.15)),
+            ("start", Arm::X, at(0.3, -0.2, 0.1)),
+        ] {
+            assert_eq!(
+                runtime.execute_trajectory(node, arm, &place, &Pose::identity()),
+                Ok(Status::Success)
+            );
+        }
+        let result =
+            runtime.execute_trajectory("far", Arm::X, &at(0.6, 0.0, 0.05), &Pose::identity());
+        (runtime, result)
+    };
+    let (runtime, result) = run(Config::default());
+    assert_eq!(result, Ok(Status::Success));
+    let note = &runtime.log().last().unwrap().note;
+    assert!(note.contains("round by 0.15 m up"), "{note}");
+    assert!(
+        position_error(
+            &runtime.tcp_pose(Arm::X),
+            &(at(0.6, 0.0, 0.05) * Config::default().tcp_in_hand)
+        ) < 1e-5
+    );
+    assert!(runtime.summary().closest_arms_m.unwrap() >= 0.05);
+    let (_, direct) = run(Config {
+        via_lift_m: 0.0,
+        ..Config::default()
+    });
+    let stop = direct.unwrap_err();
+    assert!(matches!(stop.reason, Reason::ArmsTooClose { .. }), "{stop}");
+}
+
 #[test]
 fn a_dry_run_commands_nothing_and_matches_the_executed_run() {
     let (mut dry, logs) = recorded(Config::default());

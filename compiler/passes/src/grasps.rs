@@ -19,10 +19,12 @@
 //! arm's wrist would pass through the cup arm's flange). Where two episodes of different arms
 //! share key frames, the arms' link centre lines there must keep `clearance_m` apart; where
 //! they do not, every pair of feasible swings is tried, smallest first, and the first that
-//! clears, or else the one that comes closest (with a warning), is kept.
+//! clears, or else the one that comes closest, is kept (with a warning when that is closer
+//! than the runtime's stop).
 
 use duet_ir::{Action, Arm, Coordination, Pose, Robots, SampledRecording, SceneGraphs, Warning};
-use duet_stdlib::runtime::panda::{self, IkParams, Limits};
+use duet_stdlib::runtime::Config;
+use duet_stdlib::runtime::panda;
 use duet_stdlib::runtime::safety::arm_distance;
 use nalgebra::{UnitQuaternion, Vector3};
 
@@ -35,9 +37,11 @@ pub struct GraspParams {
     pub max_swing_deg: f64,
     /// The steps the swing is tried in (°).
     pub swing_step_deg: f64,
-    /// Where two arms hold at the same time, their links should stay this far apart (m):
-    /// the runtime stops at 0.05 m, and its inverse kinematics, seeded from where the arm
-    /// is, can end in another configuration than the compiler's, seeded from the ready pose.
+    /// Where two arms hold at the same time, their links' centre lines should stay this far
+    /// apart (m): the Panda's links are about 0.06 m thick, so 0.12 m leaves about as much
+    /// air between them; the runtime stops at 0.05 m, and its inverse kinematics, seeded from
+    /// where the arm is, can end in another elbow configuration than the compiler's, seeded
+    /// from the ready pose.
     pub clearance_m: f64,
 }
 
@@ -48,7 +52,7 @@ impl Default for GraspParams {
         GraspParams {
             max_swing_deg: 60.0,
             swing_step_deg: 15.0,
-            clearance_m: 0.08,
+            clearance_m: 0.12,
         }
     }
 }
@@ -87,10 +91,18 @@ struct Episode {
     poses: Vec<Pose>,
 }
 
-/// The arm's configuration that puts its TCP at `hand × swing × tcp_in_hand` (world frame).
-fn configuration(robots: &Robots, arm: Arm, hand: &Pose, turn: &Pose) -> Option<panda::Joints> {
+/// The arm's configuration that puts its TCP at `hand × turn` (world frame; `turn` is the
+/// swing and the runtime's `tcp_in_hand`), by the runtime's inverse kinematics from the ready
+/// pose.
+fn configuration(
+    robots: &Robots,
+    runtime: &Config,
+    arm: Arm,
+    hand: &Pose,
+    turn: &Pose,
+) -> Option<panda::Joints> {
     let target = robots.bases[arm as usize].inverse() * hand * turn;
-    panda::solve(&target, &panda::HOME, &Limits::PANDA, &IkParams::default()).ok()
+    panda::solve(&target, &panda::HOME, &runtime.limits, &runtime.ik).ok()
 }
 
 /// The arm's skeleton at `q`, in the world frame.
@@ -102,14 +114,16 @@ fn skeleton(robots: &Robots, arm: Arm, q: &panda::Joints) -> [Vector3<f64>; 8] {
 }
 
 /// Retargets the grasps of `coordination`'s primitives (arms allocated) for `robots`, with
-/// `tcp_in_hand` the TCP's pose in the hand frame (the runtime's `Config::tcp_in_hand`).
-/// Returns a warning for every episode that no swing brings within the joint limits.
+/// the runtime's configuration (its TCP in the hand frame, limits, inverse kinematics and the
+/// distance at which it stops the arms). Returns a warning for every episode that no swing
+/// brings within the joint limits, and for every pair of episodes that no swings keep from
+/// coming closer than the runtime allows.
 pub fn retarget_grasps(
     coordination: &mut Coordination,
     scene: &SceneGraphs,
     sampled: &SampledRecording,
     robots: &Robots,
-    tcp_in_hand: &Pose,
+    runtime: &Config,
     params: &GraspParams,
 ) -> Vec<Warning> {
     let candidates = swings(params);
@@ -121,7 +135,7 @@ pub fn retarget_grasps(
     for episode in &episodes {
         let options: Vec<Held> = candidates
             .iter()
-            .find_map(|&angle| held(episode, robots, tcp_in_hand, angle))
+            .find_map(|&angle| held(episode, robots, runtime, angle))
             .into_iter()
             .collect();
         if options.is_empty() {
@@ -181,7 +195,7 @@ pub fn retarget_grasps(
             // Every swing of both is needed now (the same list, in the same order, when an
             // earlier pair asked for it already).
             for index in [a, b] {
-                feasible[index] = all_feasible(&episodes[index], robots, tcp_in_hand, &candidates);
+                feasible[index] = all_feasible(&episodes[index], robots, runtime, &candidates);
             }
             let mut best = (current, was_a, was_b);
             'search: for ia in 0..feasible[a].len() {
@@ -197,8 +211,9 @@ pub fn retarget_grasps(
             }
             chosen[a] = Some(best.1);
             chosen[b] = Some(best.2);
+            // Short of the clearance but clear of the runtime's stop is tight, not wrong.
             let ((distance, frame), _, _) = best;
-            if distance < params.clearance_m {
+            if distance < runtime.min_arm_distance_m {
                 let grasp = |episode: &Episode| {
                     let approach = &coordination.primitives[episode.approach];
                     format!(
@@ -208,10 +223,10 @@ pub fn retarget_grasps(
                     )
                 };
                 warnings.push(Warning::new(format!(
-                    "at t = {:.2} s the arms come {:.3} m close (clearance {} m) with {} and {}, at every swing up to ±{}°",
+                    "at t = {:.2} s the arms come {:.3} m close (the runtime stops them at {} m) with {} and {}, at every swing up to ±{}°",
                     sampled.clock.time(frame),
                     distance,
-                    params.clearance_m,
+                    runtime.min_arm_distance_m,
                     grasp(x),
                     grasp(y),
                     params.max_swing_deg
@@ -236,12 +251,12 @@ type Held = (f64, Vec<panda::Joints>);
 
 /// The episode held with the grasp swung by `angle`, if every key pose is within the joint
 /// limits.
-fn held(episode: &Episode, robots: &Robots, tcp_in_hand: &Pose, angle: f64) -> Option<Held> {
-    let turn = swing(angle) * tcp_in_hand;
+fn held(episode: &Episode, robots: &Robots, runtime: &Config, angle: f64) -> Option<Held> {
+    let turn = swing(angle) * runtime.tcp_in_hand;
     let configurations: Option<Vec<panda::Joints>> = episode
         .poses
         .iter()
-        .map(|pose| configuration(robots, episode.arm, pose, &turn))
+        .map(|pose| configuration(robots, runtime, episode.arm, pose, &turn))
         .collect();
     configurations.map(|configurations| (angle, configurations))
 }
@@ -250,12 +265,12 @@ fn held(episode: &Episode, robots: &Robots, tcp_in_hand: &Pose, angle: f64) -> O
 fn all_feasible(
     episode: &Episode,
     robots: &Robots,
-    tcp_in_hand: &Pose,
+    runtime: &Config,
     candidates: &[f64],
 ) -> Vec<Held> {
     candidates
         .iter()
-        .filter_map(|&angle| held(episode, robots, tcp_in_hand, angle))
+        .filter_map(|&angle| held(episode, robots, runtime, angle))
         .collect()
 }
 

@@ -124,7 +124,7 @@ pub fn plan_actions(
         scene,
         sampled,
         robots,
-        &duet_stdlib::runtime::Config::default().tcp_in_hand,
+        &duet_stdlib::runtime::Config::default(),
         &params.grasps,
     ));
     (coordination, warnings)

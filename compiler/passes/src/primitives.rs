@@ -64,9 +64,9 @@ pub const DEFAULT_BASE_X: f64 = 0.1;
 
 /// How far apart the default arms stand (m): 0.6 m, so that both reach the middle of the
 /// table, where two hands meet. Replicas of the synthetic set (396): 323 at 0.6 m against 300
-/// at 0.8 m with grasps as the hands held them; with grasps retargeted both make 392, and 0.6 m
-/// keeps them when the clearance between the arms is raised (392 at 0.12 m, 0.8 m drops to
-/// 372). The book's "Coordination and Interaction Units" has the figures.
+/// at 0.8 m with grasps as the hands held them; with grasps retargeted (at the default
+/// clearance of 0.12 m) 394 against 374, and 392 at 0.5 m, where the arms meet more often.
+/// The book's "Coordination and Interaction Units" has the figures.
 pub const DEFAULT_BASE_SPACING_M: f64 = 0.6;
 
 /// How far a Franka Panda reaches from its base (m).

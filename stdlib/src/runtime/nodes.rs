@@ -23,7 +23,7 @@
 
 use std::collections::BTreeMap;
 
-use nalgebra::Vector3;
+use nalgebra::{Translation3, Vector3};
 
 use super::backend::{ArmBackend, BackendError, SimArm};
 use super::panda::{self, Joints};
@@ -876,34 +876,83 @@ impl Runtime {
                 self.config.sample_dt_s,
             )
         };
-        let mut planned = plan(&to).map_err(|error| SafetyStop::from_plan(node, &[arm], error))?;
-        if self.approach(&[arm], &planned).0 < self.config.min_arm_distance_m {
+        let planned = plan(&to).map_err(|error| SafetyStop::from_plan(node, &[arm], error))?;
+        let clear = |runtime: &Runtime, planned: &Planned| {
+            runtime.approach(&[arm], planned).0 >= runtime.config.min_arm_distance_m
+        };
+        let mut segments = vec![planned];
+        if !clear(self, &segments[0]) {
             // Another elbow may pass where this one cannot: the first alternative whose path
-            // keeps clear of the other arm, in the seeds' fixed order.
-            let clear = panda::alternatives(&target, &self.config.limits, &self.config.ik)
+            // keeps clear of the other arm, in the seeds' fixed order; else the way round, up
+            // from where the TCP is, across above the target, and down to it.
+            let other = panda::alternatives(&target, &self.config.limits, &self.config.ik)
                 .iter()
                 .filter_map(|q| plan(q).ok())
-                .find(|other| self.approach(&[arm], other).0 >= self.config.min_arm_distance_m);
-            if let Some(clear) = clear {
-                planned = clear;
+                .find(|other| clear(self, other));
+            if let Some(other) = other {
+                segments = vec![other];
+            } else if let Some(round) = self.way_round(&from, &target)
+                && round.iter().all(|segment| clear(self, segment))
+            {
+                segments = round;
             }
         }
-        self.check_distance(node, &[arm], &planned)?;
-        let motion = &planned.motions[0];
-        if !self.config.dry_run {
-            self.backends[index]
-                .follow(motion)
-                .map_err(|error| stop(Reason::Backend(error.0)))?;
+        for segment in &segments {
+            self.check_distance(node, &[arm], segment)?;
         }
-        let duration = motion.duration_s();
-        let state = &mut self.arms[index];
-        state.q = motion.last();
-        state.clock_s += duration;
+        let mut duration = 0.0;
+        let mut slowdown: f64 = 1.0;
+        for segment in &segments {
+            let motion = &segment.motions[0];
+            if !self.config.dry_run {
+                self.backends[index]
+                    .follow(motion)
+                    .map_err(|error| stop(Reason::Backend(error.0)))?;
+            }
+            duration += motion.duration_s();
+            slowdown = slowdown.max(segment.slowdown);
+            self.arms[index].q = motion.last();
+        }
+        self.arms[index].clock_s += duration;
         self.carry_along(arm);
+        let via = if segments.len() > 1 {
+            format!(", round by {:.2} m up", self.config.via_lift_m)
+        } else {
+            String::new()
+        };
         Ok((
             Status::Success,
-            format!("{duration:.3} s, slowed ×{:.2}", planned.slowdown),
+            format!("{duration:.3} s, slowed ×{slowdown:.2}{via}"),
         ))
+    }
+
+    /// The way round for a motion from `from` to `target` (the TCP in the base frame) whose
+    /// direct path would meet the other arm: up by `via_lift_m` from where the TCP is, across
+    /// to as high above the target, down to it. `None` when a waypoint is out of reach or a
+    /// segment cannot be planned.
+    fn way_round(&self, from: &Joints, target: &Pose) -> Option<Vec<Planned>> {
+        let lift = Translation3::new(0.0, 0.0, self.config.via_lift_m);
+        let (limits, ik) = (&self.config.limits, &self.config.ik);
+        let start = panda::tcp(from);
+        let up = panda::solve(&(lift * start), from, limits, ik).ok()?;
+        let above = panda::solve(&(lift * target), &up, limits, ik).ok()?;
+        let down = panda::solve(target, &above, limits, ik).ok()?;
+        let mut segments = Vec::with_capacity(3);
+        let mut at = *from;
+        for next in [up, above, down] {
+            segments.push(
+                trajectory::plan_joint(
+                    &at,
+                    &next,
+                    limits,
+                    self.config.speed_scale,
+                    self.config.sample_dt_s,
+                )
+                .ok()?,
+            );
+            at = next;
+        }
+        Some(segments)
     }
 
     fn carry(&mut self, node: &str, arm_a: Arm, arm_b: Arm, object: &str, goal: &Pose) -> Body {

@@ -92,6 +92,10 @@ pub struct Config {
     pub tcp_in_hand: Pose,
     /// The two arms' link segments never come closer than this (m, default 0.05).
     pub min_arm_distance_m: f64,
+    /// When a motion's direct path (with every elbow the arm has there) would bring the arms
+    /// closer than that, it goes round: up this far from where the TCP is, across above the
+    /// target, down (m, default 0.15).
+    pub via_lift_m: f64,
     /// Time between the samples that the checks see (s, default 0.004).
     pub sample_dt_s: f64,
     /// Scales the joint limits that trajectories are planned with: velocity × s,
@@ -118,6 +122,7 @@ impl Default for Config {
                 UnitQuaternion::from_axis_angle(&Vector3::x_axis(), PI),
             ),
             min_arm_distance_m: 0.05,
+            via_lift_m: 0.15,
             sample_dt_s: 0.004,
             speed_scale: 1.0,
             rotation_tolerance_rad: 10f64.to_radians(),

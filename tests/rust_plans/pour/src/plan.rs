@@ -62,7 +62,7 @@ fn tree_unit1_grasps_uncoordinated(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "AtPose_2";
                             let target = rt.resolve_pose(node, "target", "{cup_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.071797;-0.000769;-0.002278;-0.011773;0.176777;0.006074;0.984162")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.071797;-0.000769;-0.002278;-0.012944;0.425473;0.002821;0.904874")?;
                             rt.at_pose(node, Arm::X, &target, &offset, 0.01)
                         })?;
                         if status == Status::Success {
@@ -71,7 +71,7 @@ fn tree_unit1_grasps_uncoordinated(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "ExecuteTrajectory_3";
                             let target = rt.resolve_pose(node, "target", "{cup_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.071797;-0.000769;-0.002278;-0.011773;0.176777;0.006074;0.984162")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.071797;-0.000769;-0.002278;-0.012944;0.425473;0.002821;0.904874")?;
                             rt.execute_trajectory(node, Arm::X, &target, &offset)
                         })?;
                         if status == Status::Success {
@@ -99,7 +99,7 @@ fn tree_unit1_grasps_uncoordinated(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "AtPose_5";
                             let target = rt.resolve_pose(node, "target", "0.441878;-0.097527;0.907076;-0.000055;-0.000277;-0.040184;0.999192")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.071797;-0.000769;-0.002278;-0.011773;0.176777;0.006074;0.984162")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.071797;-0.000769;-0.002278;-0.012944;0.425473;0.002821;0.904874")?;
                             rt.at_pose(node, Arm::X, &target, &offset, 0.01)
                         })?;
                         if status == Status::Success {
@@ -108,7 +108,7 @@ fn tree_unit1_grasps_uncoordinated(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "ExecuteTrajectory_6";
                             let target = rt.resolve_pose(node, "target", "0.441878;-0.097527;0.907076;-0.000055;-0.000277;-0.040184;0.999192")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.071797;-0.000769;-0.002278;-0.011773;0.176777;0.006074;0.984162")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.071797;-0.000769;-0.002278;-0.012944;0.425473;0.002821;0.904874")?;
                             rt.execute_trajectory(node, Arm::X, &target, &offset)
                         })?;
                         if status == Status::Success {
@@ -142,7 +142,7 @@ fn tree_unit1_grasps_uncoordinated(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "AtPose_8";
                             let target = rt.resolve_pose(node, "target", "{bottle_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.065277;-0.003331;0.00054;0.024291;0.549388;-0.015406;0.835072")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.065277;-0.003331;0.00054;0.006282;-0.20201;-0.02807;0.978961")?;
                             rt.at_pose(node, Arm::Y, &target, &offset, 0.01)
                         })?;
                         if status == Status::Success {
@@ -151,7 +151,7 @@ fn tree_unit1_grasps_uncoordinated(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "ExecuteTrajectory_9";
                             let target = rt.resolve_pose(node, "target", "{bottle_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.065277;-0.003331;0.00054;0.024291;0.549388;-0.015406;0.835072")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.065277;-0.003331;0.00054;0.006282;-0.20201;-0.02807;0.978961")?;
                             rt.execute_trajectory(node, Arm::Y, &target, &offset)
                         })?;
                         if status == Status::Success {
@@ -210,7 +210,7 @@ fn tree_unit1_sequential(cx: &mut Cx) -> Tick {
                             let status = cx.leaf(|rt| {
                                 let node = "ExecuteTrajectory_12";
                                 let target = rt.resolve_pose(node, "target", "{cup_pose}")?;
-                                let offset = rt.resolve_pose(node, "offset", "-0.028914;0.144524;0.08464;0.599971;0.180065;0.438768;0.644278")?;
+                                let offset = rt.resolve_pose(node, "offset", "-0.028914;0.144524;0.08464;0.7345;-0.328248;-0.113987;0.582898")?;
                                 rt.execute_trajectory(node, Arm::Y, &target, &offset)
                             })?;
                             if status == Status::Failure {
@@ -322,7 +322,7 @@ fn tree_unit2_uncoordinated(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "AtPose_18";
                             let target = rt.resolve_pose(node, "target", "0.534352;0.353868;0.917651;0.000138;-0.000069;0.034985;0.999388")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.065277;-0.003331;0.00054;0.024291;0.549388;-0.015406;0.835072")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.065277;-0.003331;0.00054;0.006282;-0.20201;-0.02807;0.978961")?;
                             rt.at_pose(node, Arm::Y, &target, &offset, 0.01)
                         })?;
                         if status == Status::Success {
@@ -331,7 +331,7 @@ fn tree_unit2_uncoordinated(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "ExecuteTrajectory_19";
                             let target = rt.resolve_pose(node, "target", "0.534352;0.353868;0.917651;0.000138;-0.000069;0.034985;0.999388")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.065277;-0.003331;0.00054;0.024291;0.549388;-0.015406;0.835072")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.065277;-0.003331;0.00054;0.006282;-0.20201;-0.02807;0.978961")?;
                             rt.execute_trajectory(node, Arm::Y, &target, &offset)
                         })?;
                         if status == Status::Success {
@@ -377,7 +377,7 @@ fn tree_unit3_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "AtPose_21";
                     let target = rt.resolve_pose(node, "target", "0.434853;-0.099452;0.842584;0.000307;0.000276;-0.025871;0.999665")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.071797;-0.000769;-0.002278;-0.011773;0.176777;0.006074;0.984162")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.071797;-0.000769;-0.002278;-0.012944;0.425473;0.002821;0.904874")?;
                     rt.at_pose(node, Arm::X, &target, &offset, 0.01)
                 })?;
                 if status == Status::Success {
@@ -386,7 +386,7 @@ fn tree_unit3_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "ExecuteTrajectory_22";
                     let target = rt.resolve_pose(node, "target", "0.434853;-0.099452;0.842584;0.000307;0.000276;-0.025871;0.999665")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.071797;-0.000769;-0.002278;-0.011773;0.176777;0.006074;0.984162")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.071797;-0.000769;-0.002278;-0.012944;0.425473;0.002821;0.904874")?;
                     rt.execute_trajectory(node, Arm::X, &target, &offset)
                 })?;
                 if status == Status::Success {

@@ -133,7 +133,7 @@ fn tree_unit2_uncoordinated(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "AtPose_7";
                             let target = rt.resolve_pose(node, "target", "{spoon_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.039473;-0.003415;0.02871;0.012389;0.00154;0.027789;0.999536")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.039473;-0.003415;0.02871;0.019159;-0.257212;0.023635;0.965876")?;
                             rt.at_pose(node, Arm::Y, &target, &offset, 0.01)
                         })?;
                         if status == Status::Success {
@@ -142,7 +142,7 @@ fn tree_unit2_uncoordinated(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "ExecuteTrajectory_8";
                             let target = rt.resolve_pose(node, "target", "{spoon_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.039473;-0.003415;0.02871;0.012389;0.00154;0.027789;0.999536")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.039473;-0.003415;0.02871;0.019159;-0.257212;0.023635;0.965876")?;
                             rt.execute_trajectory(node, Arm::Y, &target, &offset)
                         })?;
                         if status == Status::Success {
@@ -199,7 +199,7 @@ fn tree_unit3_sequential(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "AtPose_11";
                             let target = rt.resolve_pose(node, "target", "{cup_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.017698;0.009033;0.088042;0.423725;0.389141;-0.565323;0.591132")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.017698;0.009033;0.088042;0.26297;0.222885;-0.655728;0.671707")?;
                             rt.at_pose(node, Arm::Y, &target, &offset, 0.01)
                         })?;
                         if status == Status::Success {
@@ -208,7 +208,7 @@ fn tree_unit3_sequential(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "ExecuteTrajectory_12";
                             let target = rt.resolve_pose(node, "target", "{cup_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.017698;0.009033;0.088042;0.423725;0.389141;-0.565323;0.591132")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.017698;0.009033;0.088042;0.26297;0.222885;-0.655728;0.671707")?;
                             rt.execute_trajectory(node, Arm::Y, &target, &offset)
                         })?;
                         if status == Status::Success {
@@ -316,7 +316,7 @@ fn tree_unit4_uncoordinated(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "AtPose_18";
                             let target = rt.resolve_pose(node, "target", "0.458594;0.225658;0.797667;-0.000238;0.000163;-0.709508;0.704697")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.039473;-0.003415;0.02871;0.012389;0.00154;0.027789;0.999536")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.039473;-0.003415;0.02871;0.019159;-0.257212;0.023635;0.965876")?;
                             rt.at_pose(node, Arm::Y, &target, &offset, 0.01)
                         })?;
                         if status == Status::Success {
@@ -325,7 +325,7 @@ fn tree_unit4_uncoordinated(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "ExecuteTrajectory_19";
                             let target = rt.resolve_pose(node, "target", "0.458594;0.225658;0.797667;-0.000238;0.000163;-0.709508;0.704697")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.039473;-0.003415;0.02871;0.012389;0.00154;0.027789;0.999536")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.039473;-0.003415;0.02871;0.019159;-0.257212;0.023635;0.965876")?;
                             rt.execute_trajectory(node, Arm::Y, &target, &offset)
                         })?;
                         if status == Status::Success {
