@@ -9,7 +9,7 @@
 
 use std::io;
 
-use duet_ir::{PlanNode, PortValue};
+use duet_ir::PlanNode;
 use quick_xml::Writer;
 
 use crate::ValidPlan;
@@ -93,13 +93,7 @@ fn node<W: io::Write>(writer: &mut Writer<W>, plan_node: &PlanNode) -> io::Resul
         PlanNode::Leaf { id, name, ports } => {
             let values: Vec<(String, String)> = ports
                 .iter()
-                .map(|(port, value)| {
-                    let text = match value {
-                        PortValue::Literal(text) => text.clone(),
-                        PortValue::Key(key) => format!("{{{key}}}"),
-                    };
-                    (port.clone(), text)
-                })
+                .map(|(port, value)| (port.clone(), value.text()))
                 .collect();
             let mut element = writer
                 .create_element(id.as_str())
@@ -117,7 +111,7 @@ fn node<W: io::Write>(writer: &mut Writer<W>, plan_node: &PlanNode) -> io::Resul
 mod tests {
     use super::*;
     use crate::validate;
-    use duet_ir::{Plan, PlanTree};
+    use duet_ir::{Plan, PlanTree, PortValue};
 
     fn leaf(id: &str, name: &str, ports: &[(&str, PortValue)]) -> PlanNode {
         PlanNode::Leaf {

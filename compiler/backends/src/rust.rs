@@ -472,7 +472,7 @@ impl Writer {
     fn leaf(&mut self, id: &str, name: &str, ports: &[(String, PortValue)]) {
         let texts: BTreeMap<&str, String> = ports
             .iter()
-            .map(|(port, value)| (port.as_str(), port_text(value)))
+            .map(|(port, value)| (port.as_str(), value.text()))
             .collect();
         match typed_call(id, &texts) {
             Some((lines, uses_arm)) => {
@@ -505,13 +505,6 @@ impl Writer {
                 self.line("})?;");
             }
         }
-    }
-}
-
-fn port_text(value: &PortValue) -> String {
-    match value {
-        PortValue::Literal(text) => text.clone(),
-        PortValue::Key(key) => format!("{{{key}}}"),
     }
 }
 

@@ -24,7 +24,7 @@
 
 use std::collections::BTreeMap;
 
-use duet_ir::{InteractionKind, Node, PlanNode, PortValue, SampledRecording, SceneGraphs};
+use duet_ir::{InteractionKind, Node, PlanNode, SampledRecording, SceneGraphs};
 use duet_stdlib::runtime::pose::{position_error, rotation_error};
 use duet_stdlib::runtime::{
     Config, HOME, Object, Pose, Robots, SafetyStop, Status, parse_pose, pose_text,
@@ -174,13 +174,7 @@ fn node(cx: &mut Cx, trees: &[duet_ir::PlanTree], plan_node: &PlanNode) -> Tick 
         PlanNode::Leaf { id, name, ports } => {
             let texts: BTreeMap<String, String> = ports
                 .iter()
-                .map(|(port, value)| {
-                    let text = match value {
-                        PortValue::Literal(text) => text.clone(),
-                        PortValue::Key(key) => format!("{{{key}}}"),
-                    };
-                    (port.clone(), text)
-                })
+                .map(|(port, value)| (port.clone(), value.text()))
                 .collect();
             cx.leaf(|rt| rt.run_leaf(id, name, &texts))
         }

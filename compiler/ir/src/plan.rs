@@ -54,6 +54,17 @@ pub enum PortValue {
     Key(String),
 }
 
+impl PortValue {
+    /// The value as BehaviorTree.CPP writes it in a port: a literal as it is, a key in
+    /// braces. The XML, the interpreter, the generated Rust and the report all use this form.
+    pub fn text(&self) -> String {
+        match self {
+            PortValue::Literal(text) => text.clone(),
+            PortValue::Key(key) => format!("{{{key}}}"),
+        }
+    }
+}
+
 /// A node of a plan.
 #[derive(Debug, Clone, PartialEq)]
 pub enum PlanNode {

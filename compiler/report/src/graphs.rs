@@ -141,13 +141,6 @@ fn arm_class(ports: &[(String, PortValue)]) -> &'static str {
     "leaf"
 }
 
-fn port_text(value: &PortValue) -> String {
-    match value {
-        PortValue::Literal(text) => text.clone(),
-        PortValue::Key(key) => format!("{{{key}}}"),
-    }
-}
-
 /// The subject of a leaf, for its label: its object, else its reference, else its target.
 fn leaf_subject(ports: &[(String, PortValue)]) -> Option<String> {
     ["object", "reference", "target"].iter().find_map(|wanted| {
@@ -155,7 +148,7 @@ fn leaf_subject(ports: &[(String, PortValue)]) -> Option<String> {
             .iter()
             .find(|(port, _)| port == wanted)
             .map(|(_, value)| {
-                let text = port_text(value);
+                let text = value.text();
                 // Poses are long numbers; the key or object name is what a reader wants.
                 if text.matches(';').count() >= 6 {
                     "(pose)".to_owned()
@@ -224,7 +217,7 @@ pub fn tree_diagram(tree: &PlanTree) -> Diagram {
             PlanNode::Call { tree, args } => {
                 let mut label = format!("call {tree}");
                 for (name, value) in args.iter().take(4) {
-                    label.push_str(&format!("\n{name} = {}", port_text(value)));
+                    label.push_str(&format!("\n{name} = {}", value.text()));
                 }
                 (diagram.node(label, Shape::Box, "sub"), Vec::new())
             }
