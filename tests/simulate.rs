@@ -17,7 +17,7 @@ use duet_backends::{ValidPlan, validate};
 use duet_eval::replica::{plan_of, replica_of};
 use duet_eval::{Case, run_case, sweep_at};
 use duet_ir::{Plan, PlanNode, PlanTree, PortValue};
-use duet_passes::{AnalysisParams, GraspParams, PlanParams, default_robots, plan_actions};
+use duet_passes::{AnalysisParams, GraspParams, PlanParams, default_robots};
 use duet_stdlib::runtime::{Config, Object, Pose, Robots, Status, parse_pose};
 
 /// Every scenario × noise × mirror at 60 Hz, seed 1: (successes, cases, one line per failure).
@@ -74,12 +74,17 @@ fn a_grasp_that_brings_the_arms_together_is_swung() {
         ..PlanParams::default()
     };
     let analysed = run_case(&stir, &AnalysisParams::default()).expect("generates");
-    let robots = default_robots(&analysed.sampled);
-    let (_, warnings) = plan_actions(&analysed.sampled, &analysed.graphs, &unswung, &robots);
+    let mut session = duet_driver::Session::new(stir.label());
+    session.parameters_mut().plan = unswung;
+    let warnings = session
+        .actions(&analysed.sampled, &analysed.graphs)
+        .warnings;
     assert!(
-        warnings.iter().any(|w| w.message.contains("the arms come")
-            && w.message.contains("grasp of spoon")
-            && w.message.contains("grasp of cup")),
+        warnings
+            .iter()
+            .any(|w| w.code == duet_ir::Code::ArmsTooClose
+                && w.message.contains("grasp of spoon")
+                && w.message.contains("grasp of cup")),
         "{warnings:?}"
     );
     let copied = replica_of(&stir, &unswung).expect("a plan");
@@ -91,12 +96,9 @@ fn a_grasp_that_brings_the_arms_together_is_swung() {
         "{:?}",
         copied.failures
     );
-    let (_, warnings) = plan_actions(
-        &analysed.sampled,
-        &analysed.graphs,
-        &PlanParams::default(),
-        &robots,
-    );
+    let warnings = duet_driver::Session::new(stir.label())
+        .actions(&analysed.sampled, &analysed.graphs)
+        .warnings;
     assert!(warnings.is_empty(), "{warnings:?}");
     let swung = replica_of(&stir, &PlanParams::default()).expect("a plan");
     assert!(swung.success(), "{:?}", swung.failures);

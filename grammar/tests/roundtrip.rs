@@ -11,10 +11,6 @@
 #![allow(clippy::expect_used, clippy::unwrap_used)]
 
 use duet_ir::Plan;
-use duet_passes::{
-    AnalysisParams, ConditioningParams, PlanParams, condition, default_robots, detect_interactions,
-    lower_plan, plan_actions,
-};
 use duet_synth::{Noise, Params};
 
 fn synthetic_plans() -> Vec<(String, Plan)> {
@@ -37,15 +33,18 @@ fn synthetic_plans() -> Vec<(String, Plan)> {
                     bench: None,
                 })
                 .expect("the scenario generates");
-                let sampled = condition(&demo.recording(), &ConditioningParams::default());
-                let scene = detect_interactions(&sampled, &AnalysisParams::default());
-                let robots = default_robots(&sampled);
-                let (coordination, _) =
-                    plan_actions(&sampled, &scene, &PlanParams::default(), &robots);
+                let session = duet_driver::Session::new(label.clone());
+                let sampled = session
+                    .condition(&demo.recording())
+                    .expect("the demonstration conditions");
+                let scene = session
+                    .detect(&sampled)
+                    .expect("the scene graphs are valid");
+                let coordination = session.actions(&sampled, &scene).coordination;
                 if coordination.primitives.is_empty() {
                     continue;
                 }
-                plans.push((label, lower_plan(&coordination, &scene, &sampled)));
+                plans.push((label, session.lower(&coordination, &scene, &sampled)));
             }
         }
     }

@@ -5,5 +5,6 @@
 //! against will live here too.
 
 pub mod catalog;
+pub mod parameters;
 pub mod prelude;
 pub mod runtime;

@@ -14,10 +14,6 @@ use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use duet_backends::simulate;
-use duet_passes::{
-    AnalysisParams, ConditioningParams, PlanParams, condition, default_robots, detect_interactions,
-    plan_actions,
-};
 use duet_stdlib::runtime::Config;
 
 fn interpreter(c: &mut Criterion) {
@@ -28,15 +24,21 @@ fn interpreter(c: &mut Criterion) {
         ..duet_synth::Params::default()
     };
     let demo = duet_synth::generate(&params).expect("the benchmark recording generates");
-    let sampled = condition(&demo.recording(), &ConditioningParams::default());
-    let scene = detect_interactions(&sampled, &AnalysisParams::default());
-    let robots = default_robots(&sampled);
-    let (coordination, _) = plan_actions(&sampled, &scene, &PlanParams::default(), &robots);
-    let plan = duet_passes::lower_plan(&coordination, &scene, &sampled);
-    let plan = duet_dsl::expand(plan).expect("the prelude expands");
-    let plan = duet_backends::validate(plan).expect("the benchmark's plan is valid");
+    let session = duet_driver::Session::new("bench");
+    let sampled = session
+        .condition(&demo.recording())
+        .expect("the benchmark recording conditions");
+    let scene = session
+        .detect(&sampled)
+        .expect("its scene graphs are valid");
+    let actions = session.actions(&sampled, &scene);
+    let plan = session
+        .plan(&actions.coordination, &scene, &sampled)
+        .expect("the benchmark's plan is valid");
+    let robots = actions.robots;
+    let runtime: Config = session.parameters().runtime;
     let world = simulate::world(&sampled, &scene, &robots);
-    let run = simulate::run(&plan, &world, Config::default());
+    let run = simulate::run(&plan, &world, runtime);
     eprintln!(
         "benchmark plan: {:.1} s of robot time, {} nodes run, outcome {:?}",
         run.summary.robot_time_s,
@@ -46,7 +48,7 @@ fn interpreter(c: &mut Criterion) {
     let mut group = c.benchmark_group("simulate");
     group.sample_size(10);
     group.bench_function("interpret_plan_of_140s_bench_demo", |b| {
-        b.iter(|| simulate::run(black_box(&plan), &world, Config::default()))
+        b.iter(|| simulate::run(black_box(&plan), &world, runtime))
     });
     group.finish();
 }

@@ -10,13 +10,14 @@
 
 use std::io::Write as _;
 
+use duet_backends::btcpp;
 use duet_frontend::{Place, ReadError};
 use duet_ir::{HandGraph, Node, SampledRecording, SceneGraphs, Side};
-use duet_passes::{default_robots, detect_interactions, plan_actions};
 use serde::Serialize;
 
 use crate::RecordingArgs;
-use crate::load::{Loaded, load};
+use crate::load::load;
+use crate::plan_file::{PlanFile, read_plan_file};
 use crate::progress::Stages;
 
 /// What `duet compile` writes.
@@ -47,99 +48,37 @@ pub fn run(
     if let Some(kind) = PlanFile::of(&args.path) {
         return compile_plan_file(&args.path, kind, emit, output);
     }
-    if emit == Emit::Rust {
-        return crate::simulate::emit_rust(args, output, None, None);
-    }
     let mut progress = Stages::new(4);
     let loaded = load(args)?;
     progress.input(loaded.sampled.clock.frames, loaded.sampled.entities.len());
     progress.stage("detecting interactions");
-    let source = args.path.display().to_string();
-    let scene = scene_of(&source, &loaded)?;
+    let session = &loaded.session;
+    let source = session.source().to_owned();
+    let sampled = &loaded.sampled;
+    let scene = session.detect(sampled)?;
     progress.stage("planning");
     let (interactions, runs) = (scene.interactions.len(), scene.runs.len());
     let mut summary =
         format!("{interactions} interactions in {runs} runs of identical scene graphs");
     let text = match emit {
-        Emit::Scene => scene_json(&source, &scene, &loaded.sampled),
+        Emit::Scene => scene_json(&source, &scene, sampled),
         Emit::Timeline | Emit::Bt | Emit::Dot | Emit::Rust | Emit::Dsl => {
-            let (coordination, _, warnings) = actions_of(&loaded, &scene);
-            for warning in warnings {
-                eprintln!("warning: {}", warning.message);
-            }
-            // Units per mode, in the order of the modes' table.
-            let counts: Vec<String> = [
-                duet_ir::Mode::OneArm,
-                duet_ir::Mode::Uncoordinated,
-                duet_ir::Mode::Synchronous,
-                duet_ir::Mode::Sequential,
-            ]
-            .into_iter()
-            .filter_map(|mode| {
-                let count = coordination
-                    .units
-                    .iter()
-                    .filter(|unit| unit.mode == mode)
-                    .count();
-                (count > 0).then(|| format!("{count} {}", mode.as_str()))
-            })
-            .collect();
-            summary = format!(
-                "{} units ({}), {} primitives",
-                coordination.units.len(),
-                counts.join(", "),
-                coordination.primitives.len()
-            );
-            if matches!(emit, Emit::Bt | Emit::Dot) && coordination.primitives.is_empty() {
-                return Err(no_plan(&source));
-            }
-            if matches!(emit, Emit::Bt | Emit::Dot)
-                && let Some(last) = coordination.units.last()
-            {
-                for (side, held) in [(Side::Right, last.right), (Side::Left, last.left)] {
-                    let Some(held) = held else { continue };
-                    // Since when: the start of the run of units in which this hand holds it.
-                    let since = coordination
-                        .units
-                        .iter()
-                        .rev()
-                        .take_while(|unit| {
-                            if side == Side::Right {
-                                unit.right.is_some()
-                            } else {
-                                unit.left.is_some()
-                            }
-                        })
-                        .last()
-                        .map_or(last.start, |unit| unit.start);
-                    return Err(ReadError::new(
-                        &source,
-                        Place::Entity {
-                            name: node_name(held, &scene, &loaded.sampled),
-                            time_s: Some(loaded.sampled.clock.time(since)),
-                        },
-                        format!(
-                            "the {} hand holds it from here to the end of the recording and never releases it, so the plan would end with an arm still holding",
-                            side.as_str()
-                        ),
-                    )
-                    .expected("a demonstration that ends with both hands free"));
+            let actions = session.actions(sampled, &scene);
+            crate::print_warnings(&actions.warnings);
+            let coordination = &actions.coordination;
+            summary = units_summary(coordination);
+            match emit {
+                Emit::Dsl => duet_dsl::print(&session.lower(coordination, &scene, sampled)),
+                Emit::Dot => {
+                    let plan = session.plan(coordination, &scene, sampled)?;
+                    duet_report::dot(Some(plan.plan()), coordination, &scene, sampled)
                 }
-            }
-            if emit == Emit::Dsl {
-                duet_dsl::print(&duet_passes::lower_plan(
-                    &coordination,
-                    &scene,
-                    &loaded.sampled,
-                ))
-            } else if emit == Emit::Dot {
-                let plan = demo_plan(&source, &coordination, &scene, &loaded.sampled)?;
-                duet_report::dot(Some(plan.plan()), &coordination, &scene, &loaded.sampled)
-            } else if emit == Emit::Bt {
-                let plan = demo_plan(&source, &coordination, &scene, &loaded.sampled)?;
-                duet_backends::btcpp::emit(&plan)
-            } else {
-                timeline_json(&source, &coordination, &scene, &loaded.sampled)
+                Emit::Bt | Emit::Rust => {
+                    btcpp::emit(&session.plan(coordination, &scene, sampled)?)
+                }
+                Emit::Timeline | Emit::Scene => {
+                    timeline_json(&source, coordination, &scene, sampled)
+                }
             }
         }
     };
@@ -156,8 +95,34 @@ pub fn run(
     Ok(())
 }
 
+/// Units per mode, in the order of the modes' table, and the primitives.
+fn units_summary(coordination: &duet_ir::Coordination) -> String {
+    let counts: Vec<String> = [
+        duet_ir::Mode::OneArm,
+        duet_ir::Mode::Uncoordinated,
+        duet_ir::Mode::Synchronous,
+        duet_ir::Mode::Sequential,
+    ]
+    .into_iter()
+    .filter_map(|mode| {
+        let count = coordination
+            .units
+            .iter()
+            .filter(|unit| unit.mode == mode)
+            .count();
+        (count > 0).then(|| format!("{count} {}", mode.as_str()))
+    })
+    .collect();
+    format!(
+        "{} units ({}), {} primitives",
+        coordination.units.len(),
+        counts.join(", "),
+        coordination.primitives.len()
+    )
+}
+
 /// Writes `text` to `output`, or to standard output.
-fn write_output(output: Option<&std::path::Path>, text: &str) -> Result<(), ReadError> {
+pub fn write_output(output: Option<&std::path::Path>, text: &str) -> Result<(), ReadError> {
     match output {
         Some(path) => std::fs::write(path, text).map_err(|error| {
             ReadError::new(
@@ -170,65 +135,6 @@ fn write_output(output: Option<&std::path::Path>, text: &str) -> Result<(), Read
         None => drop(std::io::stdout().write_all(text.as_bytes())),
     }
     Ok(())
-}
-
-/// A plan given as a file rather than a recording.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum PlanFile {
-    /// A program of the task DSL (`.duet`).
-    Dsl,
-    /// A BehaviorTree.CPP v4 document (`.xml`) that uses the catalog's nodes.
-    Xml,
-}
-
-impl PlanFile {
-    /// The kind of plan file `path` is, by its extension; `None` for a recording.
-    pub fn of(path: &std::path::Path) -> Option<PlanFile> {
-        match path.extension().and_then(|extension| extension.to_str()) {
-            Some("duet") => Some(PlanFile::Dsl),
-            Some("xml") => Some(PlanFile::Xml),
-            _ => None,
-        }
-    }
-}
-
-/// Reads a plan file — a DSL program (checked, its calls expanded) or a BehaviorTree.CPP XML
-/// document — and checks the plan against the catalog.
-pub fn read_plan_file(
-    path: &std::path::Path,
-    kind: PlanFile,
-) -> Result<duet_backends::ValidPlan, ReadError> {
-    let source = path.display().to_string();
-    let text = std::fs::read_to_string(path)
-        .map_err(|error| ReadError::new(&source, Place::File, format!("cannot read: {error}")))?;
-    let plan = match kind {
-        PlanFile::Dsl => {
-            duet_dsl::compile(&source, &text, &mut crate::check::load_import).map_err(
-                |rendered| {
-                    ReadError::new(
-                        &source,
-                        Place::File,
-                        format!("the program does not check:\n{}", rendered.trim_end()),
-                    )
-                },
-            )?
-        }
-        PlanFile::Xml => duet_dsl::import_xml(&text).map_err(|error| {
-            ReadError::new(
-                &source,
-                Place::Line(error.line as u64),
-                format!("<{}>: {}", error.node, error.problem),
-            )
-            .expected("a BehaviorTree.CPP v4 document that uses only those nodes (`duet catalog --emit btcpp-model` lists the catalog's ports)")
-        })?,
-    };
-    duet_backends::validate(plan).map_err(|error| {
-        ReadError::new(
-            &source,
-            Place::File,
-            format!("the plan is invalid: {error}"),
-        )
-    })
 }
 
 /// `duet compile PLAN.duet|PLAN.xml`: the plan checked against the catalog, written as a
@@ -265,65 +171,6 @@ fn compile_plan_file(
         ))
     );
     Ok(())
-}
-
-/// A demonstration's scene graphs, checked: where every command that analyses a recording
-/// starts.
-pub fn scene_of(source: &str, loaded: &Loaded) -> Result<SceneGraphs, ReadError> {
-    let scene = detect_interactions(&loaded.sampled, &loaded.analysis);
-    duet_ir::validate_scene(&scene, &loaded.sampled)
-        .map_err(|error| ReadError::new(source, Place::File, format!("internal error: {error}")))?;
-    Ok(scene)
-}
-
-/// A demonstration's units and primitives, allocated to the manifest's robots (or the default
-/// ones), with the robots and a warning for every pose no arm reaches.
-pub fn actions_of(
-    loaded: &Loaded,
-    scene: &SceneGraphs,
-) -> (
-    duet_ir::Coordination,
-    duet_ir::Robots,
-    Vec<duet_ir::Warning>,
-) {
-    let robots = loaded
-        .robots
-        .unwrap_or_else(|| default_robots(&loaded.sampled));
-    let (coordination, warnings) = plan_actions(&loaded.sampled, scene, &loaded.plan, &robots);
-    (coordination, robots, warnings)
-}
-
-/// The error of a demonstration in which nobody grasps anything.
-pub fn no_plan(source: &str) -> ReadError {
-    ReadError::new(
-        source,
-        Place::File,
-        "no hand grasps anything in the demonstration, so it yields no plan",
-    )
-    .expected("a recording in which a hand manipulates an object (see `duet compile --emit scene`)")
-}
-
-/// A lowered plan with its standard subtrees expanded from the DSL prelude, checked against
-/// the catalog; the problem as text.
-pub fn checked_plan(lowered: duet_ir::Plan) -> Result<duet_backends::ValidPlan, String> {
-    let plan = duet_dsl::expand(lowered).map_err(|error| error.to_string())?;
-    duet_backends::validate(plan).map_err(|error| error.to_string())
-}
-
-/// The plan of a demonstration's units: lowered, expanded and checked ([`checked_plan`]).
-pub fn demo_plan(
-    source: &str,
-    coordination: &duet_ir::Coordination,
-    scene: &SceneGraphs,
-    sampled: &SampledRecording,
-) -> Result<duet_backends::ValidPlan, ReadError> {
-    checked_plan(duet_passes::lower_plan(coordination, scene, sampled)).map_err(|error| {
-        ReadError::new(
-            source,
-            Place::File,
-            format!("internal error: the plan is invalid: {error}"),
-        )
-    })
 }
 
 #[derive(Serialize)]

@@ -1,21 +1,24 @@
-//! Finding, reading and conditioning a recording: the IO half of every command that reads one.
+//! Finding and reading a recording: the IO half of every command that reads one.
 //!
-//! It maps the file, picks the reader, finds and parses the manifest, applies it, and runs the
-//! conditioning pass with the parameters in force (command line over manifest over default).
+//! It finds and parses the manifest, hands the file (memory-mapped, or streamed for CSV) or
+//! the KIT folder to a [`Session`] of the driver, and runs the read and conditioning stages.
+//! Every rule and parameter is the driver's; this module only opens files.
 
 use std::fs;
 use std::path::{Path, PathBuf};
 
-use duet_frontend::manifest::{self, CONDITIONING_KEYS, ManifestFile};
-use duet_frontend::scene::{self, HandOverrides, SceneReport};
-use duet_frontend::{Format, Place, ReadError, ReadOptions, detect_format};
+use duet_driver::{FileSource, Input, Options, Session};
+use duet_frontend::manifest::{self, ManifestFile};
+use duet_frontend::scene::SceneReport;
+use duet_frontend::{Place, ReadError};
 use duet_ir::{Recording, SampledRecording};
-use duet_passes::{AnalysisParams, ConditioningParams, PlanParams, condition};
 
 use crate::RecordingArgs;
 
 /// A recording read, with its manifest applied and conditioned onto a clock.
 pub struct Loaded {
+    /// The session that read it: its options, manifest and parameters.
+    pub session: Session,
     /// The recording as read (after the manifest: roles, aliases, ignored entities).
     pub recording: Recording,
     /// The same on the uniform clock.
@@ -24,159 +27,67 @@ pub struct Loaded {
     pub scene: SceneReport,
     /// The manifest used, if any.
     pub manifest_path: Option<String>,
-    /// The interaction-analysis parameters in force (defaults, then the manifest's
-    /// `[analysis]`).
-    pub analysis: AnalysisParams,
-    /// The parameters of the passes after the analysis (coordination, motion patterns), from
-    /// the same table.
-    pub plan: PlanParams,
-    /// The two arms from the manifest's `[robots]`, when it places them.
-    pub robots: Option<duet_ir::Robots>,
 }
 
-/// Reads the recording named by `args`.
-pub fn load(args: &RecordingArgs) -> Result<Loaded, ReadError> {
+/// The driver session for the recording named by `args`: its manifest found and applied, the
+/// command line's options set.
+pub fn session(args: &RecordingArgs) -> Result<Session, ReadError> {
     let path = &args.path;
     let display = path.display().to_string();
     let metadata = fs::metadata(path).map_err(|error| io_error(&display, &error))?;
-
     let manifest = find_manifest(path, metadata.is_dir(), args.scene.as_deref())?;
-    let length_unit = match &manifest {
-        Some(manifest) => manifest.length_unit()?,
-        None => None,
-    };
-    let mut analysis_params = AnalysisParams::default();
-    let mut plan_params = PlanParams::default();
-    if let Some(manifest) = &manifest {
-        let valid: Vec<&str> = CONDITIONING_KEYS
-            .iter()
-            .chain(AnalysisParams::NAMES)
-            .copied()
-            .chain(PlanParams::names())
-            .collect();
-        manifest.check_analysis_keys(&valid)?;
-        for (name, value) in &manifest.manifest.analysis.values {
-            // Conditioning keys are not analysis parameters; `set` ignores them.
-            let value = *value.get_ref();
-            analysis_params.set(name, value);
-            plan_params.set(name, value);
-        }
-    }
-    let mut options = ReadOptions {
-        length_unit,
+    let session = Session::new(display).with_options(Options {
         frame: args.frame.clone(),
         topics: args.topics.clone(),
-        frame_rate_hz: None,
-    };
+        rate_hz: args.rate,
+        right_hand: args.right_hand.clone(),
+        left_hand: args.left_hand.clone(),
+        max_gap_s: args.max_gap,
+        max_speed_m_per_s: args.max_speed,
+    });
+    match manifest {
+        Some(manifest) => session.with_manifest(manifest),
+        None => Ok(session),
+    }
+}
 
-    let mut recording = if metadata.is_dir() {
-        options.frame_rate_hz = args.rate;
-        duet_frontend::kit::read(&DiskFolder { root: path.clone() }, &options)?
+/// Reads the recording named by `args` and conditions it.
+pub fn load(args: &RecordingArgs) -> Result<Loaded, ReadError> {
+    let session = session(args)?;
+    let path = &args.path;
+    let read = if path.is_dir() {
+        session.read(Input::Folder(&DiskFolder { root: path.clone() }))?
     } else {
-        let head = read_head(path).map_err(|error| io_error(&display, &error))?;
-        match detect_format(&display, &head, false) {
-            // Streamed: memory holds the samples, not the text.
-            Format::Csv => {
-                let file = fs::File::open(path).map_err(|error| io_error(&display, &error))?;
-                duet_frontend::csv::read(&display, file, &options)?
-            }
-            Format::Mcap => {
-                let bytes = MappedFile::open(path).map_err(|error| io_error(&display, &error))?;
-                duet_frontend::mcap::read(&display, bytes.as_slice(), &options)?
-            }
-            Format::Motive => {
-                let bytes = MappedFile::open(path).map_err(|error| io_error(&display, &error))?;
-                duet_frontend::motive::read(&display, bytes.as_slice(), &options)?
-            }
-            Format::Kit => unreachable_format(&display)?,
-        }
+        session.read(Input::File(&DiskFile { path }))?
     };
-
-    let overrides = HandOverrides {
-        right: args.right_hand.clone(),
-        left: args.left_hand.clone(),
-    };
-    let scene = scene::apply(&mut recording, &display, manifest.as_ref(), &overrides)?;
-    if let Err(error) = duet_ir::validate_recording(&recording) {
-        return Err(ReadError::new(
-            &display,
-            Place::File,
-            format!("internal error: the reader produced an invalid recording: {error}"),
-        ));
-    }
-
-    let analysis = manifest
-        .as_ref()
-        .map(|manifest| manifest.manifest.analysis.clone())
-        .unwrap_or_default();
-    let defaults = ConditioningParams::default();
-    let params = ConditioningParams {
-        // A KIT take's --rate is its frame rate, which is already the declared rate.
-        rate_hz: if metadata.is_dir() {
-            analysis.rate_hz()
-        } else {
-            args.rate.or(analysis.rate_hz())
-        },
-        max_gap_s: args
-            .max_gap
-            .or(analysis.max_gap_s())
-            .unwrap_or(defaults.max_gap_s),
-        max_speed_m_per_s: args
-            .max_speed
-            .or(analysis.max_speed_m_per_s())
-            .unwrap_or(defaults.max_speed_m_per_s),
-    };
-    check_positive(&display, "--rate", params.rate_hz)?;
-    check_positive(&display, "--max-gap", Some(params.max_gap_s))?;
-    check_positive(&display, "--max-speed", Some(params.max_speed_m_per_s))?;
-    let sampled = condition(&recording, &params);
-    if let Err(error) = duet_ir::validate_sampled(&sampled) {
-        return Err(ReadError::new(
-            &display,
-            Place::File,
-            format!("internal error: conditioning produced invalid samples: {error}"),
-        ));
-    }
+    let sampled = session.condition(&read.recording)?;
     Ok(Loaded {
-        recording,
+        manifest_path: session.manifest().map(|manifest| manifest.file.clone()),
+        session,
+        recording: read.recording,
         sampled,
-        scene,
-        robots: match &manifest {
-            Some(manifest) => robots_of(manifest)?,
-            None => None,
-        },
-        manifest_path: manifest.map(|manifest| manifest.file),
-        analysis: analysis_params,
-        plan: plan_params,
+        scene: read.scene,
     })
 }
 
-/// The manifest's `[robots]` table as base poses: both arms or neither.
-fn robots_of(manifest: &ManifestFile) -> Result<Option<duet_ir::Robots>, ReadError> {
-    let robots = &manifest.manifest.robots;
-    let pose = |robot: &duet_frontend::manifest::Robot| {
-        let [x, y, z] = robot.position;
-        duet_ir::Pose::from_parts(
-            nalgebra::Translation3::new(x, y, z),
-            nalgebra::UnitQuaternion::from_axis_angle(
-                &nalgebra::Vector3::z_axis(),
-                robot.yaw_deg.to_radians(),
-            ),
-        )
-    };
-    match (&robots.arm_x, &robots.arm_y) {
-        (Some(x), Some(y)) => Ok(Some(duet_ir::Robots { bases: [pose(x), pose(y)], reach_m: duet_passes::PANDA_REACH_M })),
-        (None, None) => Ok(None),
-        (Some(_), None) | (None, Some(_)) => Err(ReadError::new(&manifest.file, Place::Key("[robots]".into()), "only one arm is placed")
-            .expected("both [robots.arm_x] and [robots.arm_y], or neither (two Pandas side by side by default)")),
-    }
+/// A recording file on disk: CSV is streamed (memory holds the samples, not the text), the
+/// binary formats are memory-mapped.
+struct DiskFile<'a> {
+    path: &'a Path,
 }
 
-fn unreachable_format(display: &str) -> Result<Recording, ReadError> {
-    Err(
-        ReadError::new(display, Place::File, "a KIT take is a folder, not a file")
-            .expected("the take folder that holds 3d_objects/"),
-    )
+impl FileSource for DiskFile<'_> {
+    fn head(&self) -> std::io::Result<Vec<u8>> {
+        read_head(self.path)
+    }
+
+    fn stream(&self) -> std::io::Result<Box<dyn std::io::Read + '_>> {
+        Ok(Box::new(fs::File::open(self.path)?))
+    }
+
+    fn bytes(&self) -> std::io::Result<Box<dyn AsRef<[u8]> + '_>> {
+        Ok(Box::new(MappedFile::open(self.path)?))
+    }
 }
 
 /// The first bytes of a file, enough to tell its format.
@@ -187,20 +98,13 @@ fn read_head(path: &Path) -> std::io::Result<Vec<u8>> {
     Ok(head)
 }
 
-fn check_positive(display: &str, what: &str, value: Option<f64>) -> Result<(), ReadError> {
-    match value {
-        Some(value) if !(value.is_finite() && value > 0.0) => Err(ReadError::new(
-            display,
-            Place::File,
-            format!("{what} {value} is not allowed"),
-        )
-        .expected("a positive number")),
-        _ => Ok(()),
-    }
-}
-
 fn io_error(display: &str, error: &std::io::Error) -> ReadError {
-    ReadError::new(display, Place::File, format!("cannot read: {error}"))
+    ReadError::error(
+        duet_ir::Code::Io,
+        display,
+        Place::File,
+        format!("cannot read: {error}"),
+    )
 }
 
 /// The manifest beside a recording: `--scene`, else `<stem>.scene.toml`, else `scene.toml` in
@@ -282,8 +186,10 @@ impl MappedFile {
         let map = unsafe { memmap2::Mmap::map(&file)? };
         Ok(MappedFile::Mapped(map))
     }
+}
 
-    fn as_slice(&self) -> &[u8] {
+impl AsRef<[u8]> for MappedFile {
+    fn as_ref(&self) -> &[u8] {
         match self {
             MappedFile::Mapped(map) => map,
             MappedFile::Empty => &[],

@@ -6,9 +6,11 @@
 
 mod check;
 mod compile;
+mod emit_rust;
 mod fmt;
 mod inspect;
 mod load;
+mod plan_file;
 mod progress;
 mod report;
 mod score;
@@ -90,6 +92,9 @@ enum Command {
         #[arg(long, value_enum, default_value = "btcpp-model")]
         emit: CatalogForm,
     },
+    /// Print every parameter of the pipeline and the runtime, with its unit, default and meaning
+    /// (the book's chapter "Parameters", as Markdown).
+    Parameters,
     /// Generate a synthetic demonstration with its scene manifest and ground truth.
     Synth(synth::SynthArgs),
     /// Score a predicted timeline against a truth file.
@@ -146,6 +151,13 @@ pub struct RecordingArgs {
     pub max_speed: Option<f64>,
 }
 
+/// Prints warnings on stderr, one a line.
+pub fn print_warnings(warnings: &[duet_ir::Diagnostic]) {
+    for warning in warnings {
+        eprintln!("{}: {warning}", warning.severity.as_str());
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
@@ -156,7 +168,7 @@ fn main() -> ExitCode {
             output,
             stdlib,
             demo,
-        } => simulate::emit_rust(
+        } => emit_rust::emit_rust(
             recording,
             output.as_deref(),
             stdlib.as_deref(),
@@ -180,6 +192,12 @@ fn main() -> ExitCode {
             };
             // A closed pipe is not an error of the catalog.
             let _ = std::io::stdout().write_all(text.as_bytes());
+            Ok(())
+        }
+        Command::Parameters => {
+            use std::io::Write as _;
+            // A closed pipe is not an error of the registry.
+            let _ = std::io::stdout().write_all(duet_driver::Parameters::markdown().as_bytes());
             Ok(())
         }
         Command::Synth(args) => return synth::exit(synth::run(args)),

@@ -9,7 +9,7 @@ use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use duet_frontend::{Place, ReadError};
-use duet_ir::{Side, Warning};
+use duet_ir::{Code, Diagnostic, Side};
 
 use crate::RecordingArgs;
 use crate::load::load;
@@ -19,12 +19,15 @@ use crate::progress::Stages;
 pub fn run(args: &RecordingArgs, output: Option<&Path>) -> Result<(), ReadError> {
     let mut progress = Stages::new(5);
     let loaded = load(args)?;
-    let source = args.path.display().to_string();
+    let session = &loaded.session;
+    let source = session.source().to_owned();
     progress.input(loaded.sampled.clock.frames, loaded.sampled.entities.len());
     progress.stage("detecting interactions");
-    let scene = crate::compile::scene_of(&source, &loaded)?;
+    let scene = session.detect(&loaded.sampled)?;
     progress.stage("planning");
-    let (coordination, _, mut warnings) = crate::compile::actions_of(&loaded, &scene);
+    let actions = session.actions(&loaded.sampled, &scene);
+    let coordination = &actions.coordination;
+    let mut warnings = actions.warnings.clone();
 
     let mut plan_note = None;
     let mut plan = None;
@@ -33,23 +36,20 @@ pub fn run(args: &RecordingArgs, output: Option<&Path>) -> Result<(), ReadError>
         plan_note =
             Some("No hand grasps anything in the demonstration, so it yields no plan.".to_owned());
     } else {
-        if let Some(last) = coordination.units.last() {
-            for (side, held) in [(Side::Right, last.right), (Side::Left, last.left)] {
-                if held.is_some() {
-                    plan_note = Some(format!(
-                        "The {} hand still holds an object at the end of the recording: `duet compile` refuses this plan, which would end with an arm still holding.",
-                        side.as_str()
-                    ));
-                }
-            }
+        // The last hand still holding names the note (the left when both do).
+        if let Some(held) = duet_driver::still_held(coordination).last() {
+            plan_note = Some(format!(
+                "The {} hand still holds an object at the end of the recording: `duet compile` refuses this plan, which would end with an arm still holding.",
+                held.side.as_str()
+            ));
         }
         // The DSL text is the plan as lowered, its standard subtrees still calls; the tree is
         // the plan as `duet compile --emit bt` prints it.
-        let lowered = duet_passes::lower_plan(&coordination, &scene, &loaded.sampled);
+        let lowered = session.lower(coordination, &scene, &loaded.sampled);
         dsl = Some(duet_dsl::print(&lowered));
-        match crate::compile::checked_plan(lowered) {
+        match session.check(lowered) {
             Ok(valid) => plan = Some(valid.plan().clone()),
-            Err(error) => plan_note = Some(format!("internal error: the plan is invalid: {error}")),
+            Err(error) => plan_note = Some(error.message),
         }
     }
 
@@ -61,20 +61,32 @@ pub fn run(args: &RecordingArgs, output: Option<&Path>) -> Result<(), ReadError>
         None => (None, None),
     };
     if let Some(message) = truth_warning {
-        eprintln!("warning: {message}");
-        warnings.push(Warning::new(message));
+        let warning = Diagnostic::warning(Code::Truth, message);
+        crate::print_warnings(std::slice::from_ref(&warning));
+        warnings.push(warning);
     }
 
     progress.stage("drawing");
+    let parameters: Vec<duet_report::ParameterRow> = duet_driver::Parameters::registry()
+        .into_iter()
+        .filter(|entry| entry.stage != duet_driver::Stage::Conditioning)
+        .map(|entry| duet_report::ParameterRow {
+            stage: entry.stage.as_str(),
+            name: entry.parameter.name,
+            value: session.parameters().get(entry.parameter.name),
+            default: entry.parameter.default,
+        })
+        .collect();
     let html = duet_report::html(&duet_report::Report {
         source: &source,
         sampled: &loaded.sampled,
         scene: &scene,
-        coordination: &coordination,
+        coordination,
         plan: plan.as_ref(),
         plan_note: plan_note.as_deref(),
-        analysis: &loaded.analysis,
-        plan_params: &loaded.plan,
+        analysis: &session.parameters().analysis,
+        plan_params: &session.parameters().plan,
+        parameters: &parameters,
         truth: truth.as_ref(),
         warnings: &warnings,
         dsl: dsl.as_deref(),

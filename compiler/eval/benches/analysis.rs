@@ -11,10 +11,7 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use duet_passes::{
-    AnalysisParams, ConditioningParams, PlanParams, condition, default_robots, detect_interactions,
-    plan_actions,
-};
+use duet_passes::{AnalysisParams, detect_interactions};
 
 fn analysis(c: &mut Criterion) {
     let params = duet_synth::Params {
@@ -24,7 +21,10 @@ fn analysis(c: &mut Criterion) {
         ..duet_synth::Params::default()
     };
     let demo = duet_synth::generate(&params).expect("the benchmark recording generates");
-    let sampled = condition(&demo.recording(), &ConditioningParams::default());
+    let session = duet_driver::Session::new("bench");
+    let sampled = session
+        .condition(&demo.recording())
+        .expect("the benchmark recording conditions");
     let mut group = c.benchmark_group("analysis");
     group.sample_size(10);
     for window_s in [0.25, 0.5, 1.0, 2.0] {
@@ -38,20 +38,21 @@ fn analysis(c: &mut Criterion) {
         );
     }
     // The passes after the analysis: target ≤ 10 % of the analysis time.
-    let scene = detect_interactions(&sampled, &AnalysisParams::default());
-    let robots = default_robots(&sampled);
+    let scene = session
+        .detect(&sampled)
+        .expect("its scene graphs are valid");
     group.bench_function(
         "coordination_primitives_arms_10min_120hz_22_entities",
-        |b| b.iter(|| plan_actions(black_box(&sampled), &scene, &PlanParams::default(), &robots)),
+        |b| b.iter(|| session.actions(black_box(&sampled), &scene)),
     );
     // Lowering the units to a plan, checking it against the catalog and printing the XML:
     // target ≤ 5 % of the whole compile.
-    let (coordination, _) = plan_actions(&sampled, &scene, &PlanParams::default(), &robots);
+    let coordination = session.actions(&sampled, &scene).coordination;
     group.bench_function("lower_validate_emit_bt_10min_120hz_22_entities", |b| {
         b.iter(|| {
-            let plan = duet_passes::lower_plan(black_box(&coordination), &scene, &sampled);
-            let plan = duet_dsl::expand(plan).expect("the prelude expands");
-            let plan = duet_backends::validate(plan).expect("the benchmark's plan is valid");
+            let plan = session
+                .plan(black_box(&coordination), &scene, &sampled)
+                .expect("the benchmark's plan is valid");
             duet_backends::btcpp::emit(&plan)
         })
     });

@@ -1,15 +1,16 @@
 //! Measures Duet's analysis against the exact ground truth of synthetic demonstrations.
 //!
 //! A [`Case`] names one demonstration (scenario, noise, rate, mirroring, seed). [`run_case`]
-//! generates it with `duet-synth`, conditions it and detects its interactions exactly as the
-//! compiler does, and scores the scene graphs against the truth ([`SceneScore`]). The book's
+//! generates it with `duet-synth`, conditions it and detects its interactions through the
+//! driver, exactly as the compiler does, and scores the scene graphs against the truth ([`SceneScore`]). The book's
 //! accuracy tables and the accuracy tests (`tests/accuracy.rs`) are both made from here, so
 //! the figures printed and the bars enforced cannot drift apart.
 
 pub mod replica;
 
+use duet_driver::Session;
 use duet_ir::{InteractionKind, Node, SampledRecording, SceneGraphs, Side};
-use duet_passes::{AnalysisParams, ConditioningParams, condition, detect_interactions};
+use duet_passes::AnalysisParams;
 use duet_synth::truth::{Side as TruthSide, Truth};
 use duet_synth::{Demo, Noise, Params};
 
@@ -144,13 +145,27 @@ pub struct Analysed {
     pub graphs: SceneGraphs,
 }
 
-/// Generates, conditions and analyses one case.
+/// The driver session a case is compiled in: the defaults, with `analysis` for the
+/// interaction analysis.
+pub fn session_of(case: &Case, analysis: &AnalysisParams) -> Session {
+    let mut session = Session::new(case.label());
+    session.parameters_mut().analysis = *analysis;
+    session
+}
+
+/// Generates, conditions and analyses one case, through the driver as `duet compile` does
+/// (the conditioned samples and the scene graphs checked by their validators).
 pub fn run_case(case: &Case, params: &AnalysisParams) -> Result<Analysed, String> {
     let demo = duet_synth::generate(&case.params())
         .map_err(|error| format!("{}: {error}", case.label()))?;
+    let session = session_of(case, params);
     let recording = demo.recording();
-    let sampled = condition(&recording, &ConditioningParams::default());
-    let graphs = detect_interactions(&sampled, params);
+    let sampled = session
+        .condition(&recording)
+        .map_err(|error| error.to_string())?;
+    let graphs = session
+        .detect(&sampled)
+        .map_err(|error| error.to_string())?;
     Ok(Analysed {
         demo,
         sampled,

@@ -1,12 +1,13 @@
-//! Replicas of synthetic demonstrations: each case compiled exactly as `duet compile` does
-//! (lowered, expanded through the prelude, validated) and run on the simulated Pandas. The
-//! replica bar of `tests/simulate.rs` and the table of `duet-eval --replicas` come from here.
+//! Replicas of synthetic demonstrations: each case compiled through the driver exactly as
+//! `duet compile` does (the rules checked, lowered, expanded through the prelude, validated)
+//! and run on the simulated Pandas with the session's runtime. The replica bar of
+//! `tests/simulate.rs` and the table of `duet-eval --replicas` come from here.
 
+use duet_backends::ValidPlan;
 use duet_backends::simulate::{self, Replica};
-use duet_backends::{ValidPlan, validate};
+use duet_driver::Session;
 use duet_ir::{SampledRecording, SceneGraphs};
-use duet_passes::{AnalysisParams, PlanParams, default_robots, plan_actions};
-use duet_stdlib::runtime::Config;
+use duet_passes::{AnalysisParams, PlanParams};
 
 use crate::{Case, run_case};
 
@@ -16,34 +17,41 @@ pub fn plan_of(sampled: &SampledRecording, scene: &SceneGraphs) -> Result<ValidP
     plan_with(sampled, scene, &PlanParams::default())
 }
 
+/// The session a demonstration is planned in: the defaults, with `params` for the passes
+/// after the analysis.
+fn session_with(params: &PlanParams) -> Session {
+    let mut session = Session::new("demonstration");
+    session.parameters_mut().plan = *params;
+    session
+}
+
 /// The plan of a demonstration with `params`.
 pub fn plan_with(
     sampled: &SampledRecording,
     scene: &SceneGraphs,
     params: &PlanParams,
 ) -> Result<ValidPlan, String> {
-    let robots = default_robots(sampled);
-    let (coordination, _) = plan_actions(sampled, scene, params, &robots);
-    let plan = duet_passes::lower_plan(&coordination, scene, sampled);
-    let plan = duet_dsl::expand(plan).map_err(|error| error.to_string())?;
-    validate(plan).map_err(|error| error.to_string())
+    let session = session_with(params);
+    let actions = session.actions(sampled, scene);
+    session
+        .plan(&actions.coordination, scene, sampled)
+        .map_err(|error| error.message)
 }
 
 /// Generates, compiles (with `params`) and simulates one case; `Err` when it has no valid
 /// plan.
 pub fn replica_of(case: &Case, params: &PlanParams) -> Result<Replica, String> {
     let analysed = run_case(case, &AnalysisParams::default())?;
+    let session = session_with(params);
     let plan = plan_with(&analysed.sampled, &analysed.graphs, params)?;
-    let robots = default_robots(&analysed.sampled);
     Ok(simulate::simulate_demonstration(
         &plan,
         &analysed.sampled,
         &analysed.graphs,
-        &robots,
-        Config::default(),
+        &session.robots(&analysed.sampled),
+        session.parameters().runtime,
     ))
 }
-
 /// The replicas of `cases` (compiled with `params`): how many succeeded, and one line per
 /// failure naming the case and its causes.
 pub fn replica_table(cases: &[Case], params: &PlanParams) -> (usize, Vec<String>) {

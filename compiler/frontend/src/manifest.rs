@@ -109,10 +109,9 @@ pub struct Robot {
 /// `[analysis]`: parameter overrides by name, each a number in the physical unit its name
 /// ends with (`_s`, `_m`, `_bits`, `_m_per_s`, `_hz`).
 ///
-/// The frontend knows only the conditioning parameters ([`CONDITIONING_KEYS`]); the names of
-/// the analysis passes' parameters belong to those passes, so the driver checks the rest with
-/// [`ManifestFile::check_analysis_keys`], which reports an unknown name at its line with the
-/// closest valid one.
+/// The names, their units and ranges belong to the passes that read them: the driver's
+/// parameter registry checks them (with [`ManifestFile::check_analysis_keys`], which reports
+/// an unknown name at its line with the closest valid one) and sets them.
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(transparent)]
 pub struct Analysis {
@@ -120,28 +119,10 @@ pub struct Analysis {
     pub values: BTreeMap<String, Spanned<f64>>,
 }
 
-/// The `[analysis]` keys that conditioning reads.
-pub const CONDITIONING_KEYS: &[&str] = &["rate_hz", "max_gap_s", "max_speed_m_per_s"];
-
 impl Analysis {
     /// The override of `name`, if the manifest sets it.
     pub fn get(&self, name: &str) -> Option<f64> {
         self.values.get(name).map(|value| *value.get_ref())
-    }
-
-    /// Rate of the uniform clock, Hz.
-    pub fn rate_hz(&self) -> Option<f64> {
-        self.get("rate_hz")
-    }
-
-    /// Longest gap that is still interpolated, seconds.
-    pub fn max_gap_s(&self) -> Option<f64> {
-        self.get("max_gap_s")
-    }
-
-    /// Fastest plausible motion of any entity, metres per second.
-    pub fn max_speed_m_per_s(&self) -> Option<f64> {
-        self.get("max_speed_m_per_s")
     }
 }
 
@@ -269,24 +250,6 @@ fn toml_error(file: &str, text: &str, error: &toml::de::Error) -> ReadError {
 
 fn check_values(parsed: &ManifestFile) -> Result<(), ReadError> {
     parsed.length_unit()?;
-    for (key, value) in &parsed.manifest.analysis.values {
-        let value = *value.get_ref();
-        // Every analysis parameter is a length, a time, a rate or an amount of information:
-        // none is negative, and the conditioning ones must be positive.
-        let positive = CONDITIONING_KEYS.contains(&key.as_str());
-        if !(value.is_finite() && (value > 0.0 || (!positive && value == 0.0))) {
-            return Err(ReadError::new(
-                parsed.file.clone(),
-                Place::Key(format!("[analysis] {key}")),
-                format!("{value} is not allowed"),
-            )
-            .expected(if positive {
-                "a positive number"
-            } else {
-                "a number ≥ 0"
-            }));
-        }
-    }
     for (arm, robot) in [
         ("arm_x", &parsed.manifest.robots.arm_x),
         ("arm_y", &parsed.manifest.robots.arm_y),
@@ -352,7 +315,7 @@ max_gap_s = 0.3
         assert_eq!(parsed.length_unit().unwrap(), Some(LengthUnit::Millimetres));
         assert_eq!(manifest.objects.aliases["obj_17"].get_ref(), "cup");
         assert_eq!(manifest.robots.arm_x.as_ref().unwrap().yaw_deg, 90.0);
-        assert_eq!(manifest.analysis.max_gap_s(), Some(0.3));
+        assert_eq!(manifest.analysis.get("max_gap_s"), Some(0.3));
     }
 
     #[test]
@@ -368,7 +331,7 @@ max_gap_s = 0.3
             "s.toml:1: unknown table 'hand'; expected one of hands, units, objects, robots, analysis (did you mean 'hands'?)"
         );
         let parsed = parse("s.toml", "[analysis]\nmax_gap = 1.0\n").unwrap();
-        let error = parsed.check_analysis_keys(CONDITIONING_KEYS).unwrap_err();
+        let error = parsed.check_analysis_keys(&["max_gap_s"]).unwrap_err();
         assert!(
             error.to_string().contains("did you mean 'max_gap_s'?"),
             "{error}"
@@ -381,11 +344,6 @@ max_gap_s = 0.3
         assert_eq!(
             error.to_string(),
             "s.toml:2: [units] length: unknown unit 'furlong'; expected \"m\", \"cm\" or \"mm\""
-        );
-        let error = parse("s.toml", "[analysis]\nmax_gap_s = -1\n").unwrap_err();
-        assert_eq!(
-            error.to_string(),
-            "s.toml: [analysis] max_gap_s: -1 is not allowed; expected a positive number"
         );
         let error = parse("s.toml", "[hands\n").unwrap_err();
         assert!(

@@ -315,7 +315,7 @@ impl<'o> Reader<'o> {
                         },
                         problem.message,
                     );
-                    error.expected = problem.expected;
+                    error.expected = problem.expected.map(String::into_boxed_str);
                     error
                 })
             }

@@ -150,15 +150,18 @@ pub fn apply(
     for (choice, role) in [(&right, Role::RightHand), (&left, Role::LeftHand)] {
         match choice.name().and_then(|name| recording.entity_named(name)) {
             Some(id) => recording.entities[id.index()].role = role,
-            None => recording.warnings.push(duet_ir::Warning::new(format!(
-                "no {} found; name it with --{}-hand or in the manifest's [hands] table",
-                role.as_str().replace('_', " "),
-                if role == Role::RightHand {
-                    "right"
-                } else {
-                    "left"
-                },
-            ))),
+            None => recording.warnings.push(duet_ir::Diagnostic::warning(
+                duet_ir::Code::HandNotFound,
+                format!(
+                    "no {} found; name it with --{}-hand or in the manifest's [hands] table",
+                    role.as_str().replace('_', " "),
+                    if role == Role::RightHand {
+                        "right"
+                    } else {
+                        "left"
+                    },
+                ),
+            )),
         }
     }
     Ok(SceneReport {

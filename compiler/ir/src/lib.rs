@@ -11,6 +11,7 @@
 //! nothing else.
 
 pub mod coordination;
+pub mod diagnostic;
 pub mod plan;
 pub mod recording;
 pub mod sampled;
@@ -20,10 +21,11 @@ pub mod validate;
 pub use coordination::{
     Action, Arm, Coordination, InteractionUnit, Mode, Pattern, Primitive, Robots,
 };
+pub use diagnostic::{Code, Diagnostic, Place, Severity};
 pub use plan::{Plan, PlanNode, PlanTree, PortValue, leaf_name, parse_pose_text, pose_text};
 pub use recording::{
     Entity, EntityId, Pose, Recording, RecordingBuilder, Role, SourceFormat, TimeSource, Track,
-    Warning, mean_rotation,
+    mean_rotation,
 };
 pub use sampled::{
     Clock, ConditioningReport, EntityConditioning, Gap, RateOrigin, SampledRecording, SampledTrack,

@@ -7,6 +7,8 @@
 
 use std::collections::BTreeMap;
 
+use crate::diagnostic::{Code, Diagnostic};
+
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
 /// A rigid-body pose in the recording's fixed frame: metres and a unit quaternion.
@@ -136,22 +138,6 @@ impl Track {
     }
 }
 
-/// Something a reader or pass noticed and the user should hear about.
-#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord)]
-pub struct Warning {
-    /// One sentence, naming the entity, time or place concerned.
-    pub message: String,
-}
-
-impl Warning {
-    /// A warning with this message.
-    pub fn new(message: impl Into<String>) -> Self {
-        Warning {
-            message: message.into(),
-        }
-    }
-}
-
 /// A recording in Duet's IR.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Recording {
@@ -174,7 +160,7 @@ pub struct Recording {
     /// Duplicate timestamps whose poses disagreed; the sample closest to the track was kept.
     pub duplicates_conflicting: usize,
     /// What the reader noticed and the user should fix or know is doubtful.
-    pub warnings: Vec<Warning>,
+    pub warnings: Vec<Diagnostic>,
     /// Facts about how the file was read that `inspect` shows (channels used, time source).
     pub notes: Vec<String>,
 }
@@ -255,7 +241,7 @@ pub struct RecordingBuilder {
     by_name: BTreeMap<String, EntityId>,
     orientation_known: Vec<bool>,
     samples: Vec<ChunkedSamples>,
-    warnings: Vec<Warning>,
+    warnings: Vec<Diagnostic>,
     notes: Vec<String>,
 }
 
@@ -317,7 +303,8 @@ impl RecordingBuilder {
 
     /// Records a warning to be carried by the recording.
     pub fn warn(&mut self, message: impl Into<String>) {
-        self.warnings.push(Warning::new(message));
+        self.warnings
+            .push(Diagnostic::warning(Code::ReadNote, message));
     }
 
     /// Records a fact about how the file was read, for `inspect`.
@@ -399,7 +386,7 @@ impl RecordingBuilder {
                 cursor = end;
             }
             if conflicts_here > 0 {
-                warnings.push(Warning::new(format!(
+                warnings.push(Diagnostic::warning(Code::DuplicateTimestamp, format!(
                     "entity '{}': {} {} a timestamp with a different pose; kept the one nearest the track",
                     names[index],
                     conflicts_here,

@@ -4,7 +4,8 @@
 //! or inside a gap longer than the conditioning limit) is marked unobserved; its pose slot holds
 //! the last known pose only so that the vector stays dense, and must not be read.
 
-use crate::recording::{Entity, Pose, SourceFormat, TimeSource, Warning};
+use crate::diagnostic::Diagnostic;
+use crate::recording::{Entity, Pose, SourceFormat, TimeSource};
 
 /// The shared clock of a [`SampledRecording`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -128,7 +129,7 @@ pub struct SampledRecording {
     /// What conditioning did.
     pub report: ConditioningReport,
     /// Warnings from reading and conditioning.
-    pub warnings: Vec<Warning>,
+    pub warnings: Vec<Diagnostic>,
 }
 
 impl SampledRecording {

@@ -11,29 +11,21 @@
 //!    entity's first and last sample, frames stay unobserved.
 
 use duet_ir::{
-    Clock, ConditioningReport, EntityConditioning, Gap, Pose, RateOrigin, Recording,
-    SampledRecording, SampledTrack, Track, Warning,
+    Clock, Code, ConditioningReport, Diagnostic, EntityConditioning, Gap, Pose, RateOrigin,
+    Recording, SampledRecording, SampledTrack, Track,
 };
 
-/// Parameters of conditioning, in physical units.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ConditioningParams {
-    /// Clock rate to resample to (Hz); the native rate when `None`.
-    pub rate_hz: Option<f64>,
-    /// Longest interval between two samples that is still interpolated (s).
-    pub max_gap_s: f64,
-    /// Fastest plausible motion of any tracked thing (m/s). A human hand peaks near 2–3 m/s in
-    /// brisk reaching; 5 m/s leaves margin and still catches marker swaps and outliers.
-    pub max_speed_m_per_s: f64,
-}
-
-impl Default for ConditioningParams {
-    fn default() -> Self {
-        ConditioningParams {
-            rate_hz: None,
-            max_gap_s: 0.25,
-            max_speed_m_per_s: 5.0,
-        }
+duet_stdlib::declare_parameters! {
+    /// Parameters of conditioning, in physical units.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct ConditioningParams {
+        /// Clock rate to resample to (Hz); the native rate when `None`.
+        pub rate_hz: Option<f64> = None, unit "Hz";
+        /// Longest interval between two samples that is still interpolated (s).
+        pub max_gap_s: f64 = 0.25, unit "s";
+        /// Fastest plausible motion of any tracked thing (m/s). A human hand peaks near 2–3 m/s in
+        /// brisk reaching; 5 m/s leaves margin and still catches marker swaps and outliers.
+        pub max_speed_m_per_s: f64 = 5.0, unit "m/s";
     }
 }
 
@@ -57,16 +49,22 @@ pub fn condition(recording: &Recording, params: &ConditioningParams) -> SampledR
     for (entity, track) in recording.entities.iter().zip(&recording.tracks) {
         let (kept, dropped, relocations) = drop_jumps(track, params.max_speed_m_per_s);
         if dropped > 0 {
-            warnings.push(Warning::new(format!(
-                "entity '{}': dropped {dropped} samples that implied a speed above {} m/s",
-                entity.name, params.max_speed_m_per_s
-            )));
+            warnings.push(Diagnostic::warning(
+                Code::Jump,
+                format!(
+                    "entity '{}': dropped {dropped} samples that implied a speed above {} m/s",
+                    entity.name, params.max_speed_m_per_s
+                ),
+            ));
         }
         for time in relocations {
-            warnings.push(Warning::new(format!(
-                "entity '{}': jumped at t = {time:.3} s and stayed there; kept as a relocation",
-                entity.name
-            )));
+            warnings.push(Diagnostic::warning(
+                Code::Jump,
+                format!(
+                    "entity '{}': jumped at t = {time:.3} s and stayed there; kept as a relocation",
+                    entity.name
+                ),
+            ));
         }
         reports.push(EntityConditioning {
             dropped_jumps: dropped,

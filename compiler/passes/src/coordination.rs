@@ -23,32 +23,17 @@ use duet_ir::{
     SampledRecording, SceneGraphs, Side,
 };
 
-/// Parameters of coordination inference, in physical units.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct CoordinationParams {
-    /// A sequential interaction includes the approach from this centre distance (m).
-    pub approach_distance_m: f64,
-    /// Shortest unit kept (s); shorter ones are absorbed by a neighbour.
-    pub min_unit_s: f64,
-    /// A sequential unit's reference object that travels farther than this from where it
-    /// was at the unit's start (for a tenth of the unit) moves (m): the plan then tracks it.
-    pub moving_reference_m: f64,
-}
-
-crate::named_parameters!(
-    CoordinationParams;
-    approach_distance_m,
-    min_unit_s,
-    moving_reference_m,
-);
-
-impl Default for CoordinationParams {
-    fn default() -> Self {
-        CoordinationParams {
-            approach_distance_m: 0.25,
-            min_unit_s: 0.2,
-            moving_reference_m: 0.05,
-        }
+duet_stdlib::declare_parameters! {
+    /// Parameters of coordination inference, in physical units.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct CoordinationParams {
+        /// A sequential interaction includes the approach from this centre distance (m).
+        pub approach_distance_m: f64 = 0.25, unit "m";
+        /// Shortest unit kept (s); shorter ones are absorbed by a neighbour.
+        pub min_unit_s: f64 = 0.2, unit "s";
+        /// A sequential unit's reference object that travels farther than this from where it
+        /// was at the unit's start (for a tenth of the unit) moves (m): the plan then tracks it.
+        pub moving_reference_m: f64 = 0.05, unit "m";
     }
 }
 

@@ -22,38 +22,30 @@
 //! clears, or else the one that comes closest, is kept (with a warning when that is closer
 //! than the runtime's stop).
 
-use duet_ir::{Action, Arm, Coordination, Pose, Robots, SampledRecording, SceneGraphs, Warning};
+use duet_ir::{
+    Action, Arm, Code, Coordination, Diagnostic, Pose, Robots, SampledRecording, SceneGraphs,
+};
 use duet_stdlib::runtime::Config;
 use duet_stdlib::runtime::panda;
 use duet_stdlib::runtime::safety::arm_distance;
 use nalgebra::{UnitQuaternion, Vector3};
 
-/// Parameters of grasp retargeting, in degrees.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct GraspParams {
-    /// The largest swing of a grasp about its finger-pad line either way (°). A parallel
-    /// gripper's palm swings around the part it holds: beyond 60° it would meet a part held
-    /// near its end or the table under it.
-    pub max_swing_deg: f64,
-    /// The steps the swing is tried in (°).
-    pub swing_step_deg: f64,
-    /// Where two arms hold at the same time, their links' centre lines should stay this far
-    /// apart (m): the Panda's links are about 0.06 m thick, so 0.12 m leaves about as much
-    /// air between them; the runtime stops at 0.05 m, and its inverse kinematics, seeded from
-    /// where the arm is, can end in another elbow configuration than the compiler's, seeded
-    /// from the ready pose.
-    pub clearance_m: f64,
-}
-
-crate::named_parameters!(GraspParams; max_swing_deg, swing_step_deg, clearance_m);
-
-impl Default for GraspParams {
-    fn default() -> Self {
-        GraspParams {
-            max_swing_deg: 60.0,
-            swing_step_deg: 15.0,
-            clearance_m: 0.12,
-        }
+duet_stdlib::declare_parameters! {
+    /// Parameters of grasp retargeting, in degrees.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct GraspParams {
+        /// The largest swing of a grasp about its finger-pad line either way (°). A parallel
+        /// gripper's palm swings around the part it holds: beyond 60° it would meet a part held
+        /// near its end or the table under it.
+        pub max_swing_deg: f64 = 60.0, unit "deg";
+        /// The steps the swing is tried in (°).
+        pub swing_step_deg: f64 = 15.0, unit "deg";
+        /// Where two arms hold at the same time, their links' centre lines should stay this far
+        /// apart (m): the Panda's links are about 0.06 m thick, so 0.12 m leaves about as much
+        /// air between them; the runtime stops at 0.05 m, and its inverse kinematics, seeded from
+        /// where the arm is, can end in another elbow configuration than the compiler's, seeded
+        /// from the ready pose.
+        pub clearance_m: f64 = 0.12, unit "m";
     }
 }
 
@@ -125,7 +117,7 @@ pub fn retarget_grasps(
     robots: &Robots,
     runtime: &Config,
     params: &GraspParams,
-) -> Vec<Warning> {
+) -> Vec<Diagnostic> {
     let candidates = swings(params);
     let episodes = episodes(coordination, scene, sampled);
     let mut warnings = Vec::new();
@@ -140,7 +132,7 @@ pub fn retarget_grasps(
             .collect();
         if options.is_empty() {
             let approach = &coordination.primitives[episode.approach];
-            warnings.push(Warning::new(format!(
+            warnings.push(Diagnostic::warning(Code::GraspOutsideLimits, format!(
                 "the grasp of {} by the {} hand at t = {:.2} s is beyond {}'s joint limits at some pose of its episode, at every swing up to ±{}°",
                 crate::plan::node_name(approach.object, scene, sampled),
                 episode.hand.as_str(),
@@ -222,7 +214,7 @@ pub fn retarget_grasps(
                         crate::plan::node_name(approach.object, scene, sampled)
                     )
                 };
-                warnings.push(Warning::new(format!(
+                warnings.push(Diagnostic::warning(Code::ArmsTooClose, format!(
                     "at t = {:.2} s the arms come {:.3} m close (the runtime stops them at {} m) with {} and {}, at every swing up to ±{}°",
                     sampled.clock.time(frame),
                     distance,

@@ -5,36 +5,6 @@
 //! (the Panda's kinematics and limits), so that the compiler and the runtime agree on what an
 //! arm can reach. Each pass's output can be checked with `duet_ir::validate_*`.
 
-/// Declares the manifest names of a parameter struct's `f64` fields once, for its `set`, `get`
-/// and `NAMES`.
-#[macro_export]
-#[doc(hidden)]
-macro_rules! named_parameters {
-    ($params:ident; $($field:ident),* $(,)?) => {
-        impl $params {
-            /// The parameters' names, as the manifest's `[analysis]` table spells them.
-            pub const NAMES: &'static [&'static str] = &[$(stringify!($field)),*];
-
-            /// Sets the parameter `name`; `false` when there is no such parameter.
-            pub fn set(&mut self, name: &str, value: f64) -> bool {
-                match name {
-                    $(stringify!($field) => self.$field = value,)*
-                    _ => return false,
-                }
-                true
-            }
-
-            /// The value of the parameter `name`.
-            pub fn get(&self, name: &str) -> Option<f64> {
-                match name {
-                    $(stringify!($field) => Some(self.$field),)*
-                    _ => None,
-                }
-            }
-        }
-    };
-}
-
 pub mod condition;
 pub mod coordination;
 pub mod grasps;
@@ -65,13 +35,12 @@ pub struct PlanParams {
 }
 
 impl PlanParams {
-    /// Every parameter's name, as the manifest's `[analysis]` table spells it.
-    pub fn names() -> impl Iterator<Item = &'static str> {
-        CoordinationParams::NAMES
-            .iter()
-            .chain(PatternParams::NAMES)
-            .chain(GraspParams::NAMES)
-            .copied()
+    /// Every parameter, with its name as the manifest's `[analysis]` table spells it.
+    pub fn parameters() -> Vec<duet_stdlib::parameters::Parameter> {
+        let mut parameters = CoordinationParams::parameters();
+        parameters.extend(PatternParams::parameters());
+        parameters.extend(GraspParams::parameters());
+        parameters
     }
 
     /// Sets the parameter `name`; `false` when there is no such parameter.
@@ -93,13 +62,15 @@ impl PlanParams {
 /// The passes from scene graphs to robot actions, in order: coordination inference and
 /// segmentation, primitive extraction, learned motion patterns, role allocation, grasp
 /// retargeting. Returns the units with their primitives (arms allocated) and a warning for
-/// every pose no arm reaches.
+/// every pose no arm reaches. `runtime` is the runtime the plan will run on: grasps are
+/// retargeted to keep clear of its stop distance.
 pub fn plan_actions(
     sampled: &duet_ir::SampledRecording,
     scene: &duet_ir::SceneGraphs,
     params: &PlanParams,
     robots: &duet_ir::Robots,
-) -> (duet_ir::Coordination, Vec<duet_ir::Warning>) {
+    runtime: &duet_stdlib::runtime::Config,
+) -> (duet_ir::Coordination, Vec<duet_ir::Diagnostic>) {
     let mut coordination = infer_coordination(sampled, scene, &params.coordination);
     let mut actions = extract_primitives(&coordination, scene, sampled);
     let patterns = recognise_patterns(scene, sampled, &params.patterns);
@@ -124,7 +95,7 @@ pub fn plan_actions(
         scene,
         sampled,
         robots,
-        &duet_stdlib::runtime::Config::default(),
+        runtime,
         &params.grasps,
     ));
     (coordination, warnings)

@@ -27,62 +27,35 @@ use crate::coordination::members;
 use crate::interactions::AnalysisParams;
 use crate::interactions::signals::running_median;
 
-/// Parameters of [`recognise_patterns`]; each can be overridden in the manifest's `[analysis]`
-/// table, and the book's chapter on plans gives the measurement behind each default.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PatternParams {
-    /// Turn of the held object's up axis from its grasp orientation that counts as pouring
-    /// (degrees).
-    pub pour_tilt_deg: f64,
-    /// How long the object must stay tipped (s).
-    pub pour_hold_s: f64,
-    /// Half-width of the band the detrended position must leave on each side for a swing to
-    /// count (m): above the noise after the median, below the smallest stir.
-    pub oscillation_band_m: f64,
-    /// Window of the moving average that removes the carrying motion, and the longest time
-    /// between two reversals (s): patterns repeat at least once a second.
-    pub oscillation_period_s: f64,
-    /// Reversals that make an oscillation (two full strokes are four).
-    pub oscillation_reversals: f64,
-    /// Peak-to-peak sweep above which an oscillation is wiping rather than stirring (m).
-    pub wipe_sweep_m: f64,
-    /// Farthest the object acted on may be from the held object's centre (m).
-    pub pattern_reference_m: f64,
-    /// Running median applied to the positions first (s).
-    pub pattern_median_s: f64,
-    /// Moving average that then smooths the noise away (s): short against the fastest
-    /// stirring (about 3 Hz).
-    pub pattern_smooth_s: f64,
-}
-
-impl Default for PatternParams {
-    fn default() -> Self {
-        PatternParams {
-            pour_tilt_deg: 80.0,
-            pour_hold_s: 0.3,
-            oscillation_band_m: 0.008,
-            oscillation_period_s: 1.0,
-            oscillation_reversals: 4.0,
-            wipe_sweep_m: 0.06,
-            pattern_reference_m: 0.3,
-            pattern_median_s: 0.15,
-            pattern_smooth_s: 0.15,
-        }
+duet_stdlib::declare_parameters! {
+    /// Parameters of [`recognise_patterns`]; each can be overridden in the manifest's `[analysis]`
+    /// table, and the book's chapter on plans gives the measurement behind each default.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct PatternParams {
+        /// Turn of the held object's up axis from its grasp orientation that counts as pouring
+        /// (degrees).
+        pub pour_tilt_deg: f64 = 80.0, unit "deg";
+        /// How long the object must stay tipped (s).
+        pub pour_hold_s: f64 = 0.3, unit "s";
+        /// Half-width of the band the detrended position must leave on each side for a swing to
+        /// count (m): above the noise after the median, below the smallest stir.
+        pub oscillation_band_m: f64 = 0.008, unit "m";
+        /// Window of the moving average that removes the carrying motion, and the longest time
+        /// between two reversals (s): patterns repeat at least once a second.
+        pub oscillation_period_s: f64 = 1.0, unit "s";
+        /// Reversals that make an oscillation (two full strokes are four).
+        pub oscillation_reversals: f64 = 4.0, unit "1";
+        /// Peak-to-peak sweep above which an oscillation is wiping rather than stirring (m).
+        pub wipe_sweep_m: f64 = 0.06, unit "m";
+        /// Farthest the object acted on may be from the held object's centre (m).
+        pub pattern_reference_m: f64 = 0.3, unit "m";
+        /// Running median applied to the positions first (s).
+        pub pattern_median_s: f64 = 0.15, unit "s";
+        /// Moving average that then smooths the noise away (s): short against the fastest
+        /// stirring (about 3 Hz).
+        pub pattern_smooth_s: f64 = 0.15, unit "s";
     }
 }
-
-crate::named_parameters!(
-    PatternParams;
-    pour_tilt_deg,
-    pour_hold_s,
-    oscillation_band_m,
-    oscillation_period_s,
-    oscillation_reversals,
-    wipe_sweep_m,
-    pattern_reference_m,
-    pattern_median_s,
-    pattern_smooth_s,
-);
 
 /// A recognised pattern: which hand did what with which object, on what, when.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -448,6 +421,10 @@ mod tests {
         assert!(params.set("pour_tilt_deg", 60.0));
         assert_eq!(params.get("pour_tilt_deg"), Some(60.0));
         assert!(!params.set("pour_tilt", 60.0));
-        assert!(PatternParams::NAMES.contains(&"wipe_sweep_m"));
+        assert!(
+            PatternParams::parameters()
+                .iter()
+                .any(|parameter| parameter.name == "wipe_sweep_m")
+        );
     }
 }

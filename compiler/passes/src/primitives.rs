@@ -18,8 +18,8 @@
 //! reported.
 
 use duet_ir::{
-    Action, Arm, Coordination, EntityId, Interaction, InteractionKind, Mode, Node, Pose, Primitive,
-    Relation, Robots, SampledRecording, SceneGraphs, Side, Warning,
+    Action, Arm, Code, Coordination, Diagnostic, EntityId, Interaction, InteractionKind, Mode,
+    Node, Pose, Primitive, Relation, Robots, SampledRecording, SceneGraphs, Side,
 };
 use nalgebra::{Translation3, UnitQuaternion};
 
@@ -625,7 +625,7 @@ pub fn allocate_arms(
     robots: &Robots,
     scene: &SceneGraphs,
     sampled: &SampledRecording,
-) -> Vec<Warning> {
+) -> Vec<Diagnostic> {
     // The arm on the demonstrator's right is the one whose base has the lower y.
     let right_arm = if robots.bases[0].translation.y <= robots.bases[1].translation.y {
         Arm::X
@@ -692,7 +692,7 @@ pub fn allocate_arms(
             if !reaches(arm, &primitives[i]) {
                 let p = &primitives[i];
                 let distance = (p.world.translation.vector - base(arm)).norm();
-                warnings.push(Warning::new(format!(
+                warnings.push(Diagnostic::warning(Code::Unreachable, format!(
                     "{} of {} by the {} hand at t = {:.2} s is {:.3} m from {}'s base, beyond its reach of {} m, and the other arm cannot take it over",
                     p.action.as_str(),
                     crate::plan::node_name(p.object, scene, sampled),

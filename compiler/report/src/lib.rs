@@ -24,8 +24,8 @@ mod text;
 mod timeline;
 
 use duet_ir::{
-    Action, Coordination, EntityId, InteractionKind, Mode, Node, Plan, Role, SampledRecording,
-    SceneGraphs, Side, Warning,
+    Action, Coordination, Diagnostic, EntityId, InteractionKind, Mode, Node, Plan, Role,
+    SampledRecording, SceneGraphs, Side,
 };
 use duet_passes::{AnalysisParams, PlanParams};
 
@@ -75,6 +75,19 @@ pub struct Truth {
     pub events: Vec<TruthEvent>,
 }
 
+/// One row of the report's parameter table.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ParameterRow {
+    /// The stage it tunes (`analysis`, `coordination`, `runtime`).
+    pub stage: &'static str,
+    /// Its name, as the manifest spells it.
+    pub name: &'static str,
+    /// The value in force.
+    pub value: Option<f64>,
+    /// Its default.
+    pub default: Option<f64>,
+}
+
 /// Everything a report shows.
 #[derive(Debug, Clone, Copy)]
 pub struct Report<'a> {
@@ -94,10 +107,13 @@ pub struct Report<'a> {
     pub analysis: &'a AnalysisParams,
     /// The coordination and pattern parameters in force.
     pub plan_params: &'a PlanParams,
+    /// Every parameter of the passes after conditioning and of the runtime, from the
+    /// driver's registry, with its value in force (conditioning's come from `sampled`).
+    pub parameters: &'a [ParameterRow],
     /// The ground truth, when a truth file is beside the recording.
     pub truth: Option<&'a Truth>,
     /// Warnings of the passes (the recording's own come from `sampled`).
-    pub warnings: &'a [Warning],
+    pub warnings: &'a [Diagnostic],
     /// The plan in the task DSL, when the DSL printer made it.
     pub dsl: Option<&'a str>,
 }
@@ -776,35 +792,17 @@ impl Page<'_> {
                 xml(note)
             ));
         }
-        let defaults = AnalysisParams::default();
-        for name in AnalysisParams::NAMES {
-            let value = self.report.analysis.get(name).unwrap_or(f64::NAN);
-            let changed = defaults.get(name).is_some_and(|default| default != value);
+        for row in self.report.parameters {
             out.push_str(&format!(
-                "<tr><td>analysis</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
-                xml(name),
-                num(value, 4),
-                if changed {
-                    "set by the manifest"
-                } else {
+                "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+                row.stage,
+                xml(row.name),
+                row.value
+                    .map_or_else(|| "not set".to_owned(), |value| num(value, 4)),
+                if row.value == row.default {
                     "default"
-                }
-            ));
-        }
-        let plan_defaults = PlanParams::default();
-        for name in PlanParams::names() {
-            let value = self.report.plan_params.get(name).unwrap_or(f64::NAN);
-            let changed = plan_defaults
-                .get(name)
-                .is_some_and(|default| default != value);
-            out.push_str(&format!(
-                "<tr><td>coordination</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
-                xml(name),
-                num(value, 4),
-                if changed {
-                    "set by the manifest"
                 } else {
-                    "default"
+                    "set by the manifest"
                 }
             ));
         }
@@ -813,7 +811,7 @@ impl Page<'_> {
 
     fn warnings(&self, out: &mut String) {
         let sampled = self.report.sampled;
-        let all: Vec<&Warning> = sampled
+        let all: Vec<&Diagnostic> = sampled
             .warnings
             .iter()
             .chain(self.report.warnings)

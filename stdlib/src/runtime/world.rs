@@ -76,59 +76,43 @@ impl Object {
     }
 }
 
-/// The parameters of the runtime. Every one is in physical units; the defaults are the ones
-/// the book lists.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Config {
-    /// Plan and check everything but command no arm (default true).
-    pub dry_run: bool,
-    /// Joint, Cartesian and gripper limits (default the Panda's).
-    pub limits: Limits,
-    /// Inverse kinematics.
-    pub ik: IkParams,
-    /// The TCP's pose in the frame of the gripper poses that plans give (the demonstrator's
-    /// hand frame). Default: a half turn about x, so that a hand frame with z up (back of the
-    /// hand up) is a Franka Hand pointing down, the Panda's ready orientation.
-    pub tcp_in_hand: Pose,
-    /// The two arms' link segments never come closer than this (m, default 0.05).
-    pub min_arm_distance_m: f64,
-    /// When a motion's direct path (with every elbow the arm has there) would bring the arms
-    /// closer than that, it goes round: up this far from where the TCP is, across above the
-    /// target, down (m, default 0.15).
-    pub via_lift_m: f64,
-    /// Time between the samples that the checks see (s, default 0.004).
-    pub sample_dt_s: f64,
-    /// Scales the joint limits that trajectories are planned with: velocity × s,
-    /// acceleration × s², jerk × s³ (default 1; 0.1–0.3 for a first run on real arms).
-    pub speed_scale: f64,
-    /// How close in orientation counts as there for `AtPose` and `ObjectAt` (rad, default
-    /// 10°); the positional tolerance is the node's `tolerance_m`.
-    pub rotation_tolerance_rad: f64,
-    /// A grasp needs the gripper within this distance of the object's origin (m, default
-    /// 0.35: the origin of a large object is far from its handle).
-    pub grasp_radius_m: f64,
-    /// Finger speed (m/s, default 0.1, Franka's default).
-    pub gripper_speed_mps: f64,
-}
-
-impl Default for Config {
-    fn default() -> Self {
-        Config {
-            dry_run: true,
-            limits: Limits::PANDA,
-            ik: IkParams::default(),
-            tcp_in_hand: Pose::from_parts(
-                Translation3::identity(),
-                UnitQuaternion::from_axis_angle(&Vector3::x_axis(), PI),
-            ),
-            min_arm_distance_m: 0.05,
-            via_lift_m: 0.15,
-            sample_dt_s: 0.004,
-            speed_scale: 1.0,
-            rotation_tolerance_rad: 10f64.to_radians(),
-            grasp_radius_m: 0.35,
-            gripper_speed_mps: 0.1,
-        }
+crate::declare_parameters! {
+    /// The parameters of the runtime. Every one is in physical units; the defaults are the ones
+    /// the book lists.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct Config {
+        /// Plan and check everything but command no arm (default true).
+        pub dry_run: bool = true;
+        /// Joint, Cartesian and gripper limits (default the Panda's).
+        pub limits: Limits = Limits::PANDA;
+        /// Inverse kinematics.
+        pub ik: IkParams = IkParams::default();
+        /// The TCP's pose in the frame of the gripper poses that plans give (the demonstrator's
+        /// hand frame). Default: a half turn about x, so that a hand frame with z up (back of the
+        /// hand up) is a Franka Hand pointing down, the Panda's ready orientation.
+        pub tcp_in_hand: Pose = Pose::from_parts(
+            Translation3::identity(),
+            UnitQuaternion::from_axis_angle(&Vector3::x_axis(), PI),
+        );
+        /// The two arms' link segments never come closer than this (m, default 0.05).
+        pub min_arm_distance_m: f64 = 0.05, unit "m";
+        /// When a motion's direct path (with every elbow the arm has there) would bring the arms
+        /// closer than that, it goes round: up this far from where the TCP is, across above the
+        /// target, down (m, default 0.15).
+        pub via_lift_m: f64 = 0.15, unit "m";
+        /// Time between the samples that the checks see (s, default 0.004).
+        pub sample_dt_s: f64 = 0.004, unit "s";
+        /// Scales the joint limits that trajectories are planned with: velocity × s,
+        /// acceleration × s², jerk × s³ (default 1; 0.1–0.3 for a first run on real arms).
+        pub speed_scale: f64 = 1.0, unit "1";
+        /// How close in orientation counts as there for `AtPose` and `ObjectAt` (rad, default
+        /// 10°); the positional tolerance is the node's `tolerance_m`.
+        pub rotation_tolerance_rad: f64 = 10f64.to_radians(), unit "rad";
+        /// A grasp needs the gripper within this distance of the object's origin (m, default
+        /// 0.35: the origin of a large object is far from its handle).
+        pub grasp_radius_m: f64 = 0.35, unit "m";
+        /// Finger speed (m/s, default 0.1, Franka's default).
+        pub gripper_speed_mps: f64 = 0.1, unit "m/s";
     }
 }
 

@@ -478,7 +478,11 @@ fn parse_setting(text: &str) -> Option<(&str, f64)> {
 fn usage(what: &str) -> ! {
     eprintln!(
         "error: '{what}': expected NAME=VALUE (--set) or NAME=V1,V2,… (--sweep) with NAME one of {}",
-        AnalysisParams::NAMES.join(", ")
+        AnalysisParams::parameters()
+            .iter()
+            .map(|parameter| parameter.name)
+            .collect::<Vec<_>>()
+            .join(", ")
     );
     std::process::exit(2);
 }

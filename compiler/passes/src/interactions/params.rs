@@ -1,113 +1,64 @@
 //! Parameters of interaction detection, all in physical units so that they hold at any rate.
 
-/// Parameters of [`super::detect_interactions`]. Every one can be overridden in the manifest's
-/// `[analysis]` table; the book's chapter "How interactions are detected" gives the
-/// measurement behind each default.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct AnalysisParams {
-    /// Length of the window, centred on each frame, over which mutual information is
-    /// estimated (s).
-    pub window_s: f64,
-    /// Length of the running median that removes outliers before any estimate (s).
-    pub median_s: f64,
-    /// Noise floor added to every covariance (m, a standard deviation): motion below it
-    /// carries no information, so sensor noise cannot make MI.
-    pub noise_floor_m: f64,
-    /// Mutual information above which a hand and an object move together (bits).
-    pub mi_threshold_bits: f64,
-    /// How long coupling must last before it counts (s).
-    pub confirm_s: f64,
-    /// Largest hand–object centre distance at which they can interact (m). Large: a hand
-    /// holding a box by its side sits 0.3 m from the box's centre.
-    pub hand_object_distance_m: f64,
-    /// How far the object may drift in the hand's frame while it is still held (m).
-    pub hold_tolerance_m: f64,
-    /// Longest stretch without data that a grasp survives (s).
-    pub max_occlusion_s: f64,
-    /// How long the object must stay out of `hold_tolerance_m` before the grasp ends (s): a
-    /// noisy frame or two is not the hand leaving.
-    pub leave_s: f64,
-    /// Below this speed a body is at rest (m/s).
-    pub rest_speed_m_per_s: f64,
-    /// A hand that reaches an object and rests at it this long holds it, even if it never
-    /// moves it (s).
-    pub dwell_s: f64,
-    /// A resting hand must be this close to the object's centre to hold it without moving it
-    /// (m).
-    pub contact_distance_m: f64,
-    /// The reach that ends at an object before a dwell must cover at least this (m).
-    pub reach_m: f64,
-    /// Largest centre distance between an object and what it rests on (m).
-    pub object_object_distance_m: f64,
-    /// Largest horizontal offset of an object's centre from its support's (m): an object
-    /// beside another is not on it.
-    pub rest_horizontal_m: f64,
-    /// How far an object's centre may sit below its support's and still rest on or in it (m).
-    pub rest_below_m: f64,
-    /// Window over which a placed object's distance to its support must stay steady (s),
-    /// looking forward from the placement.
-    pub rest_window_s: f64,
-    /// Standard deviation of that distance below which it is steady (m); its entropy in bits
-    /// is reported alongside.
-    pub rest_distance_std_m: f64,
-    /// Shortest interaction kept (s).
-    pub min_interaction_s: f64,
-    /// Two objects that two hands hold, one each, that attach within this long of the later
-    /// grasp and come apart while both are still held were taken up side by side, not one
-    /// unity (s): parts of an assembly are brought together after they are grasped.
-    pub parallel_lift_s: f64,
-}
-
-impl Default for AnalysisParams {
-    fn default() -> Self {
-        AnalysisParams {
-            window_s: 0.5,
-            median_s: 0.1,
-            noise_floor_m: 0.005,
-            mi_threshold_bits: 1.0,
-            confirm_s: 0.1,
-            hand_object_distance_m: 0.45,
-            hold_tolerance_m: 0.02,
-            max_occlusion_s: 0.5,
-            leave_s: 0.15,
-            rest_speed_m_per_s: 0.05,
-            dwell_s: 0.5,
-            contact_distance_m: 0.15,
-            reach_m: 0.10,
-            object_object_distance_m: 0.35,
-            rest_horizontal_m: 0.15,
-            rest_below_m: 0.03,
-            rest_window_s: 0.8,
-            rest_distance_std_m: 0.006,
-            min_interaction_s: 0.15,
-            parallel_lift_s: 0.5,
-        }
+duet_stdlib::declare_parameters! {
+    /// Parameters of [`super::detect_interactions`]. Every one can be overridden in the manifest's
+    /// `[analysis]` table; the book's chapter "How interactions are detected" gives the
+    /// measurement behind each default.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct AnalysisParams {
+        /// Length of the window, centred on each frame, over which mutual information is
+        /// estimated (s).
+        pub window_s: f64 = 0.5, unit "s";
+        /// Length of the running median that removes outliers before any estimate (s).
+        pub median_s: f64 = 0.1, unit "s";
+        /// Noise floor added to every covariance (m, a standard deviation): motion below it
+        /// carries no information, so sensor noise cannot make MI.
+        pub noise_floor_m: f64 = 0.005, unit "m";
+        /// Mutual information above which a hand and an object move together (bits).
+        pub mi_threshold_bits: f64 = 1.0, unit "bits";
+        /// How long coupling must last before it counts (s).
+        pub confirm_s: f64 = 0.1, unit "s";
+        /// Largest hand–object centre distance at which they can interact (m). Large: a hand
+        /// holding a box by its side sits 0.3 m from the box's centre.
+        pub hand_object_distance_m: f64 = 0.45, unit "m";
+        /// How far the object may drift in the hand's frame while it is still held (m).
+        pub hold_tolerance_m: f64 = 0.02, unit "m";
+        /// Longest stretch without data that a grasp survives (s).
+        pub max_occlusion_s: f64 = 0.5, unit "s";
+        /// How long the object must stay out of `hold_tolerance_m` before the grasp ends (s): a
+        /// noisy frame or two is not the hand leaving.
+        pub leave_s: f64 = 0.15, unit "s";
+        /// Below this speed a body is at rest (m/s).
+        pub rest_speed_m_per_s: f64 = 0.05, unit "m/s";
+        /// A hand that reaches an object and rests at it this long holds it, even if it never
+        /// moves it (s).
+        pub dwell_s: f64 = 0.5, unit "s";
+        /// A resting hand must be this close to the object's centre to hold it without moving it
+        /// (m).
+        pub contact_distance_m: f64 = 0.15, unit "m";
+        /// The reach that ends at an object before a dwell must cover at least this (m).
+        pub reach_m: f64 = 0.10, unit "m";
+        /// Largest centre distance between an object and what it rests on (m).
+        pub object_object_distance_m: f64 = 0.35, unit "m";
+        /// Largest horizontal offset of an object's centre from its support's (m): an object
+        /// beside another is not on it.
+        pub rest_horizontal_m: f64 = 0.15, unit "m";
+        /// How far an object's centre may sit below its support's and still rest on or in it (m).
+        pub rest_below_m: f64 = 0.03, unit "m";
+        /// Window over which a placed object's distance to its support must stay steady (s),
+        /// looking forward from the placement.
+        pub rest_window_s: f64 = 0.8, unit "s";
+        /// Standard deviation of that distance below which it is steady (m); its entropy in bits
+        /// is reported alongside.
+        pub rest_distance_std_m: f64 = 0.006, unit "m";
+        /// Shortest interaction kept (s).
+        pub min_interaction_s: f64 = 0.15, unit "s";
+        /// Two objects that two hands hold, one each, that attach within this long of the later
+        /// grasp and come apart while both are still held were taken up side by side, not one
+        /// unity (s): parts of an assembly are brought together after they are grasped.
+        pub parallel_lift_s: f64 = 0.5, unit "s";
     }
 }
-
-crate::named_parameters!(
-    AnalysisParams;
-    window_s,
-    median_s,
-    noise_floor_m,
-    mi_threshold_bits,
-    confirm_s,
-    hand_object_distance_m,
-    hold_tolerance_m,
-    max_occlusion_s,
-    leave_s,
-    rest_speed_m_per_s,
-    dwell_s,
-    contact_distance_m,
-    reach_m,
-    object_object_distance_m,
-    rest_horizontal_m,
-    rest_below_m,
-    rest_window_s,
-    rest_distance_std_m,
-    min_interaction_s,
-    parallel_lift_s,
-);
 
 impl AnalysisParams {
     /// Whole frames covering `seconds` at `rate_hz`, at least one.
