@@ -11,15 +11,11 @@
 // A test that cannot set up its scratch folder should stop right there.
 #![allow(clippy::expect_used)]
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+mod common;
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
-        .canonicalize()
-        .expect("repository root")
-}
+use std::path::{Path, PathBuf};
+
+use common::{duet_in, root, scratch_folder};
 
 /// The fenced blocks of a Markdown text: (language, lines).
 fn blocks(text: &str) -> Vec<(String, Vec<String>)> {
@@ -68,7 +64,7 @@ fn the_books_commands_and_programs_work() {
         .filter(|path| path.extension().is_some_and(|extension| extension == "md"))
         .collect();
     chapters.sort();
-    let scratch = std::env::temp_dir().join(format!("duet-book-{}", std::process::id()));
+    let scratch = scratch_folder("book");
     let (mut ran, mut programs, mut skipped) = (0, 0, Vec::new());
     let mut failures = Vec::new();
     for chapter in &chapters {
@@ -91,16 +87,11 @@ fn the_books_commands_and_programs_work() {
                 programs += 1;
                 let file = dir.join(format!("program_{programs}.duet"));
                 std::fs::write(&file, &program).expect("write the program");
-                let run = Command::new(env!("CARGO_BIN_EXE_duet"))
-                    .arg("check")
-                    .arg(&file)
-                    .current_dir(&dir)
-                    .output()
-                    .expect("run duet check");
-                if !run.status.success() {
+                let run = duet_in(&dir, &["check", &file.to_string_lossy()]);
+                if run.status != 0 {
                     failures.push(format!(
                         "{name}: a DSL program does not check:\n{program}\n{}",
-                        String::from_utf8_lossy(&run.stderr)
+                        run.stderr
                     ));
                 }
                 continue;
@@ -150,21 +141,19 @@ fn the_books_commands_and_programs_work() {
                     continue;
                 }
                 ran += 1;
-                let run = Command::new(env!("CARGO_BIN_EXE_duet"))
-                    .args(&globbed)
-                    .current_dir(&dir)
-                    .output()
-                    .expect("run duet");
+                let args: Vec<&str> = globbed.iter().map(String::as_str).collect();
+                let run = duet_in(&dir, &args);
                 if let Some(file) = &redirect {
                     std::fs::write(dir.join(file), &run.stdout).expect("write the redirect");
                 }
-                let stderr = String::from_utf8_lossy(&run.stderr);
                 let may_fail = words.first().is_some_and(|command| command == "simulate")
                     || words.iter().any(|word| word == "--check");
-                let status = run.status.code();
-                let fine = status == Some(0) || (may_fail && status == Some(1));
-                if !fine || stderr.contains("panicked") {
-                    failures.push(format!("{name}: `{line}` exited {status:?}: {stderr}"));
+                let fine = run.status == 0 || (may_fail && run.status == 1);
+                if !fine || run.stderr.contains("panicked") {
+                    failures.push(format!(
+                        "{name}: `{line}` exited {}: {}",
+                        run.status, run.stderr
+                    ));
                 }
             }
         }

@@ -11,34 +11,12 @@
 // A test that cannot run its command should stop right there.
 #![allow(clippy::expect_used)]
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use std::path::Path;
 use std::process::Command;
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
-        .canonicalize()
-        .expect("repository root")
-}
-
-fn python() -> Option<PathBuf> {
-    let venv = root().join(".venv/bin/python");
-    let usable = |python: &Path| {
-        Command::new(python)
-            .args(["-c", "import behaviortreepy"])
-            .status()
-            .is_ok_and(|status| status.success())
-    };
-    usable(&venv).then_some(venv)
-}
-
-fn duet(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_duet"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .expect("run duet")
-}
+use common::{demos, duet, files_ending, missing_tool, root, scratch_folder, venv_python};
 
 /// The rests the demonstration ends with, from the timeline's primitives, object by object:
 /// each object's last move with a target, or `pose` when a placement in the fixed frame came
@@ -87,15 +65,15 @@ fn check(python: &Path, recording: &str, scratch: &Path, label: &str) -> Result<
         "-o",
         &plan.to_string_lossy(),
     ]);
-    if !bt.status.success() {
+    if bt.status != 0 {
         return Err(format!(
             "{label}: duet compile --emit bt failed: {}",
-            String::from_utf8_lossy(&bt.stderr)
+            bt.stderr
         ));
     }
     let timeline = duet(&["compile", recording, "--emit", "timeline"]);
     let timeline: serde_json::Value =
-        serde_json::from_slice(&timeline.stdout).expect("timeline JSON");
+        serde_json::from_str(&timeline.stdout).expect("timeline JSON");
     let expect = scratch.join(format!("{label}.expect.json"));
     std::fs::write(&expect, expected_rests(&timeline).to_string()).expect("write expectations");
     let run = Command::new(python)
@@ -118,54 +96,24 @@ fn check(python: &Path, recording: &str, scratch: &Path, label: &str) -> Result<
 
 #[test]
 fn every_tree_runs_in_behaviortree_cpp() {
-    let Some(python) = python() else {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "BehaviorTree.CPP (the Python package behaviortreepy in .venv) is missing; tests/run.sh installs it"
-        );
-        eprintln!(
-            "skipped: behaviortreepy is not installed in .venv (bash tests/run.sh installs it)"
-        );
-        return;
+    let Some(python) = venv_python("behaviortreepy") else {
+        return missing_tool("BehaviorTree.CPP (the Python package behaviortreepy in .venv)");
     };
-    let scratch = std::env::temp_dir().join(format!("duet-btcpp-{}", std::process::id()));
-    std::fs::create_dir_all(&scratch).expect("scratch folder");
+    let scratch = scratch_folder("btcpp");
     let mut failures = Vec::new();
     let mut checked = 0;
-    let mut demos: Vec<PathBuf> = std::fs::read_dir(root().join("examples/demos"))
-        .expect("demos")
-        .flatten()
-        .map(|entry| entry.path())
-        .filter(|path| {
-            let name = path.to_string_lossy();
-            (name.ends_with(".csv") || name.ends_with(".mcap")) && !name.ends_with(".truth.json")
-        })
-        .collect();
-    demos.sort();
-    for demo in &demos {
+    for demo in demos() {
         let label = demo
-            .file_name()
-            .map(|name| name.to_string_lossy().replace('.', "_"))
-            .unwrap_or_default();
+            .rsplit('/')
+            .next()
+            .unwrap_or_default()
+            .replace('.', "_");
         checked += 1;
-        if let Err(error) = check(&python, &demo.to_string_lossy(), &scratch, &label) {
+        if let Err(error) = check(&python, &demo, &scratch, &label) {
             failures.push(error);
         }
     }
-    let scenarios = [
-        "cups",
-        "profiles",
-        "pan_cotransport",
-        "box_cotransport",
-        "pan_cover",
-        "assembly",
-        "pour",
-        "stir",
-        "handover",
-        "tray",
-        "wipe",
-    ];
-    for scenario in scenarios {
+    for scenario in duet_synth::scenarios::SCENARIOS.map(|scenario| scenario.name) {
         for noise in ["mocap", "markerless"] {
             for mirror in [false, true] {
                 let label = format!("{scenario}_{noise}{}", if mirror { "_mirror" } else { "" });
@@ -179,11 +127,7 @@ fn every_tree_runs_in_behaviortree_cpp() {
                 let out = recording.to_string_lossy().into_owned();
                 args.extend(["-o", &out]);
                 let made = duet(&args);
-                assert!(
-                    made.status.success(),
-                    "{label}: {}",
-                    String::from_utf8_lossy(&made.stderr)
-                );
+                assert_eq!(made.status, 0, "{label}: {}", made.stderr);
                 checked += 1;
                 if let Err(error) = check(&python, &out, &scratch, &label) {
                     failures.push(error);
@@ -192,35 +136,21 @@ fn every_tree_runs_in_behaviortree_cpp() {
         }
     }
     // The hand-written DSL programs (a file of subtrees alone has no tree to run).
-    let mut programs: Vec<PathBuf> = std::fs::read_dir(root().join("examples/dsl"))
-        .expect("DSL examples")
-        .flatten()
-        .map(|entry| entry.path())
-        .filter(|path| {
-            path.extension()
-                .is_some_and(|extension| extension == "duet")
-        })
-        .collect();
-    programs.sort();
-    for program in &programs {
-        let source = std::fs::read_to_string(program).expect("read the program");
+    for program in files_ending("examples/dsl", ".duet") {
+        let source = std::fs::read_to_string(root().join(&program)).expect("read the program");
         if !source.contains("tree Main") {
             continue;
         }
         let label = program
-            .file_name()
-            .map(|name| name.to_string_lossy().replace('.', "_"))
-            .unwrap_or_default();
+            .rsplit('/')
+            .next()
+            .unwrap_or_default()
+            .replace('.', "_");
         let plan = scratch.join(format!("{label}.xml"));
-        let bt = duet(&[
-            "compile",
-            &program.to_string_lossy(),
-            "-o",
-            &plan.to_string_lossy(),
-        ]);
+        let bt = duet(&["compile", &program, "-o", &plan.to_string_lossy()]);
         checked += 1;
-        if !bt.status.success() {
-            failures.push(format!("{label}: {}", String::from_utf8_lossy(&bt.stderr)));
+        if bt.status != 0 {
+            failures.push(format!("{label}: {}", bt.stderr));
             continue;
         }
         let run = Command::new(&python)

@@ -14,74 +14,11 @@
 // A test that cannot run its command should stop right there.
 #![allow(clippy::expect_used)]
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
-        .canonicalize()
-        .expect("repository root")
-}
-
-struct Run {
-    status: i32,
-    stdout: String,
-    stderr: String,
-}
-
-fn duet(args: &[&str]) -> Run {
-    let output = Command::new(env!("CARGO_BIN_EXE_duet"))
-        .args(args)
-        .current_dir(root())
-        .env_remove("RUST_BACKTRACE")
-        .output()
-        .expect("run duet");
-    Run {
-        status: output.status.code().unwrap_or(-1),
-        stdout: String::from_utf8_lossy(&output.stdout).into_owned(),
-        stderr: String::from_utf8_lossy(&output.stderr).into_owned(),
-    }
-}
-
-/// Recordings under `dir` (relative to the root): recording files, and folders holding a
-/// `3d_objects` folder (KIT takes). Sorted, so the order of snapshots is stable.
-fn recordings(dir: &str) -> Vec<String> {
-    let mut found = Vec::new();
-    let mut stack = vec![root().join(dir)];
-    while let Some(folder) = stack.pop() {
-        let Ok(entries) = std::fs::read_dir(&folder) else {
-            continue;
-        };
-        for entry in entries.flatten() {
-            let path = entry.path();
-            let relative = path
-                .strip_prefix(root())
-                .expect("under root")
-                .to_string_lossy()
-                .into_owned();
-            if path.is_dir() {
-                // A KIT take is a folder; under tests/data/kit every folder is one (some broken).
-                if path.join("3d_objects").is_dir() || folder.ends_with("kit") {
-                    found.push(relative);
-                } else if path
-                    .file_name()
-                    .is_some_and(|name| name != "tools" && name != "3d_objects")
-                {
-                    stack.push(path);
-                }
-            } else if relative.ends_with(".csv") || relative.ends_with(".mcap") {
-                found.push(relative);
-            }
-        }
-    }
-    found.sort();
-    found
-}
-
-fn snapshot_name(path: &str) -> String {
-    path.replace(['/', '.'], "_")
-}
+use common::{duet, recordings, root, scratch_folder, snapshot_name};
 
 #[test]
 fn inspect_every_example() {
@@ -162,13 +99,7 @@ fn inspect_every_test_input() {
         } else {
             assert_eq!(run.status, 0, "{input} is valid:\n{}", run.stderr);
         }
-        insta::assert_snapshot!(
-            format!("input_{}", snapshot_name(&input)),
-            format!(
-                "$ duet inspect {input}\nexit status {}\n--- stderr\n{}--- stdout\n{}",
-                run.status, run.stderr, run.stdout
-            )
-        );
+        insta::assert_snapshot!(format!("input_{}", snapshot_name(&input)), run.document());
     }
 }
 
@@ -249,8 +180,7 @@ fn a_missing_file_and_a_missing_manifest_are_errors() {
 fn shipped_demos_are_up_to_date() {
     let script =
         std::fs::read_to_string(root().join("examples/demos/generate.sh")).expect("generate.sh");
-    let scratch = std::env::temp_dir().join(format!("duet-demos-{}", std::process::id()));
-    std::fs::create_dir_all(&scratch).expect("scratch folder");
+    let scratch = scratch_folder("demos");
     let mut checked = 0;
     for line in script.lines().filter(|line| line.starts_with("synth ")) {
         let mut args: Vec<String> = line.split_whitespace().skip(1).map(str::to_owned).collect();
@@ -304,8 +234,7 @@ fn synth_lists_writes_and_rejects() {
         );
     }
 
-    let scratch = std::env::temp_dir().join(format!("duet-synth-{}", std::process::id()));
-    std::fs::create_dir_all(&scratch).expect("scratch folder");
+    let scratch = scratch_folder("synth");
     let out = scratch.join("stir.motive.csv");
     let run = duet(&[
         "synth",
@@ -436,8 +365,7 @@ fn compile_emits_the_scene_timeline() {
 /// A copy of the pan_cover demo in a scratch folder of its own, so that a test can give it
 /// another manifest: the folder, the recording, and the shipped manifest's text.
 fn scratch_copy_of_pan_cover(purpose: &str) -> (PathBuf, PathBuf, String) {
-    let scratch = std::env::temp_dir().join(format!("duet-{purpose}-{}", std::process::id()));
-    std::fs::create_dir_all(&scratch).expect("scratch folder");
+    let scratch = scratch_folder(purpose);
     let recording = scratch.join("pan_cover.csv");
     std::fs::copy(root().join("examples/demos/pan_cover.csv"), &recording).expect("copy");
     let manifest = std::fs::read_to_string(root().join("examples/demos/pan_cover.scene.toml"))
@@ -472,8 +400,7 @@ fn the_manifest_tunes_the_analysis() {
 
 #[test]
 fn the_compiled_timeline_scores_against_the_truth() {
-    let scratch = std::env::temp_dir().join(format!("duet-timeline-{}", std::process::id()));
-    std::fs::create_dir_all(&scratch).expect("scratch folder");
+    let scratch = scratch_folder("timeline");
     let prediction = scratch.join("pan_cover.timeline.json");
     let run = duet(&[
         "compile",
@@ -703,8 +630,7 @@ fn behaviour_trees_of_the_demos() {
 /// which compiles to the same tree again.
 #[test]
 fn plans_go_through_the_dsl_and_back_unchanged() {
-    let scratch = std::env::temp_dir().join(format!("duet-dsl-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&scratch).expect("scratch folder");
+    let scratch = scratch_folder("dsl-cli");
     for demo in recordings("examples/demos") {
         let name = snapshot_name(&demo);
         let bt = duet(&["compile", &demo, "--emit", "bt"]);
@@ -768,8 +694,7 @@ fn plan_files_that_do_not_check_are_errors_naming_the_place() {
 /// demonstration's plan printed as DSL replays exactly as the demonstration itself does.
 #[test]
 fn a_plan_file_simulates_in_the_world_of_a_demonstration() {
-    let scratch = std::env::temp_dir().join(format!("duet-dsl-sim-{}", std::process::id()));
-    std::fs::create_dir_all(&scratch).expect("scratch folder");
+    let scratch = scratch_folder("dsl-sim");
     let demo = "examples/demos/cups.csv";
     let program = scratch.join("cups.duet");
     let program_text = program.to_string_lossy().into_owned();

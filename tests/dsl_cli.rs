@@ -7,68 +7,19 @@
 // A test that cannot run its command should stop right there.
 #![allow(clippy::expect_used)]
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+mod common;
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
-        .canonicalize()
-        .expect("repository root")
-}
-
-struct Run {
-    status: i32,
-    stdout: String,
-    stderr: String,
-}
-
-fn duet(args: &[&str]) -> Run {
-    let output = Command::new(env!("CARGO_BIN_EXE_duet"))
-        .args(args)
-        .current_dir(root())
-        .env_remove("RUST_BACKTRACE")
-        .output()
-        .expect("run duet");
-    Run {
-        status: output.status.code().unwrap_or(-1),
-        stdout: String::from_utf8_lossy(&output.stdout).into_owned(),
-        stderr: String::from_utf8_lossy(&output.stderr).into_owned(),
-    }
-}
-
-fn document(args: &[&str], run: &Run) -> String {
-    format!(
-        "$ duet {}\nexit status {}\n--- stderr\n{}--- stdout\n{}",
-        args.join(" "),
-        run.status,
-        run.stderr,
-        run.stdout
-    )
-}
-
-/// The `.duet` files of `dir`, sorted, relative to the root.
-fn programs(dir: &str) -> Vec<String> {
-    let mut found: Vec<String> = std::fs::read_dir(root().join(dir))
-        .expect("the folder")
-        .flatten()
-        .map(|entry| entry.file_name().to_string_lossy().into_owned())
-        .filter(|name| name.ends_with(".duet"))
-        .map(|name| format!("{dir}/{name}"))
-        .collect();
-    found.sort();
-    found
-}
+use common::{duet, files_ending, root, scratch_folder};
 
 #[test]
 fn check_accepts_every_example_and_reads_their_imports() {
-    let examples = programs("examples/dsl");
+    let examples = files_ending("examples/dsl", ".duet");
     let mut args = vec!["check"];
     args.extend(examples.iter().map(String::as_str));
     let run = duet(&args);
     assert_eq!(run.status, 0, "{}", run.stderr);
     assert_eq!(run.stderr, "");
-    insta::assert_snapshot!("check_examples", document(&args, &run));
+    insta::assert_snapshot!("check_examples", run.document());
 }
 
 #[test]
@@ -84,10 +35,10 @@ fn check_rejects_bad_programs_with_their_diagnostics() {
         assert_eq!(run.status, 1, "{path}: {}{}", run.stdout, run.stderr);
         assert!(run.stderr.contains(&format!("{path}:")), "{}", run.stderr);
         assert!(run.stderr.contains("help:"), "{}", run.stderr);
-        insta::assert_snapshot!(format!("check_{name}"), document(&args, &run));
+        insta::assert_snapshot!(format!("check_{name}"), run.document());
     }
     // Every bad program of the corpus fails, none panics.
-    for path in programs("tests/data/dsl") {
+    for path in files_ending("tests/data/dsl", ".duet") {
         if !path.contains("/bad_") {
             continue;
         }
@@ -105,7 +56,7 @@ fn check_rejects_bad_programs_with_their_diagnostics() {
 
 #[test]
 fn fmt_check_lists_what_would_change_and_changes_nothing() {
-    let examples = programs("examples/dsl");
+    let examples = files_ending("examples/dsl", ".duet");
     let mut args = vec!["fmt", "--check"];
     args.extend(examples.iter().map(String::as_str));
     let run = duet(&args);
@@ -121,17 +72,16 @@ fn fmt_check_lists_what_would_change_and_changes_nothing() {
         before,
         "--check writes nothing"
     );
-    insta::assert_snapshot!("fmt_check", document(&args, &run));
+    insta::assert_snapshot!("fmt_check", run.document());
     let args = ["fmt", "tests/data/dsl/bad_syntax_missing_brace.duet"];
     let run = duet(&args);
     assert_eq!(run.status, 1);
-    insta::assert_snapshot!("fmt_syntax_error", document(&args, &run));
+    insta::assert_snapshot!("fmt_syntax_error", run.document());
 }
 
 #[test]
 fn fmt_rewrites_a_file_in_the_canonical_layout() {
-    let scratch = std::env::temp_dir().join(format!("duet-fmt-{}", std::process::id()));
-    std::fs::create_dir_all(&scratch).expect("scratch folder");
+    let scratch = scratch_folder("fmt");
     let file = scratch.join("messy.duet");
     std::fs::copy(root().join("tests/data/dsl/format_comments.duet"), &file).expect("copy");
     let path = file.to_string_lossy().into_owned();

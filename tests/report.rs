@@ -14,42 +14,13 @@
 // A test that cannot run its command should stop right there.
 #![allow(clippy::expect_used)]
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// The report's section ids, in page order (as `duet_report::SECTIONS`).
-const SECTIONS: [&str; 9] = [
-    "timeline",
-    "mutual-information",
-    "distance",
-    "object-object",
-    "scene-graphs",
-    "behaviour-tree",
-    "dsl",
-    "parameters",
-    "warnings",
-];
-
-const DEMOS: [&str; 11] = [
-    "assembly.mcap",
-    "box_cotransport.mcap",
-    "cups.csv",
-    "handover.csv",
-    "pan_cotransport.mcap",
-    "pan_cover.csv",
-    "pour.motive.csv",
-    "profiles.motive.csv",
-    "stir.mcap",
-    "tray.mcap",
-    "wipe.csv",
-];
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
-        .canonicalize()
-        .expect("repository root")
-}
+use common::{chromium, demos, duet, missing_tool, root, snapshot_name};
+use duet_report::SECTIONS;
 
 fn scratch(name: &str) -> PathBuf {
     let folder = Path::new(env!("CARGO_TARGET_TMPDIR")).join("report");
@@ -59,17 +30,8 @@ fn scratch(name: &str) -> PathBuf {
 
 /// Runs `duet report INPUT -o OUT` and returns the page.
 fn report(input: &str, out: &Path) -> String {
-    let output = Command::new(env!("CARGO_BIN_EXE_duet"))
-        .args(["report", input, "-o"])
-        .arg(out)
-        .current_dir(root())
-        .output()
-        .expect("run duet");
-    assert!(
-        output.status.success(),
-        "duet report {input}: {}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    let run = duet(&["report", input, "-o", &out.to_string_lossy()]);
+    assert_eq!(run.status, 0, "duet report {input}: {}", run.stderr);
     std::fs::read_to_string(out).expect("the report")
 }
 
@@ -115,8 +77,10 @@ fn assert_well_formed(html: &str, what: &str) {
 
 #[test]
 fn every_demo_report_is_well_formed_complete_and_deterministic() {
-    for demo in DEMOS {
-        let input = format!("examples/demos/{demo}");
+    let demos = demos();
+    assert_eq!(demos.len(), 11, "one demo per scenario: {demos:?}");
+    for input in demos {
+        let demo = input.rsplit('/').next().unwrap_or_default();
         let html = report(&input, &scratch(&format!("{demo}.html")));
         assert_well_formed(&html, demo);
         for id in SECTIONS {
@@ -148,28 +112,6 @@ fn hostile_names_are_escaped() {
     assert!(!html.contains("</TreeNodesModel>"));
     assert!(html.contains("&lt;/TreeNodesModel&gt;&quot;&amp;"));
     assert!(html.contains("evil\u{240a}name"));
-}
-
-/// The Chromium binary, or `None` (a failure under `CI=true`).
-fn chromium() -> Option<PathBuf> {
-    for name in ["chromium", "chromium-browser", "google-chrome"] {
-        if let Ok(output) = Command::new("sh")
-            .args(["-c", &format!("command -v {name}")])
-            .output()
-            && output.status.success()
-        {
-            let path = String::from_utf8_lossy(&output.stdout).trim().to_owned();
-            if !path.is_empty() {
-                return Some(PathBuf::from(path));
-            }
-        }
-    }
-    assert!(
-        std::env::var("CI").as_deref() != Ok("true"),
-        "chromium is not installed (tests/run.sh installs it)"
-    );
-    eprintln!("skipped: chromium is not installed");
-    None
 }
 
 /// Runs headless Chromium on a page with `extra` arguments; returns (stdout, console lines).
@@ -222,7 +164,9 @@ fn only_section(html: &str, id: &str) -> String {
 
 #[test]
 fn chromium_renders_the_report_without_console_errors() {
-    let Some(chromium) = chromium() else { return };
+    let Some(chromium) = chromium() else {
+        return missing_tool("chromium");
+    };
     // The console check must see a blocked fetch and a script's error.
     let control = scratch("control.html");
     std::fs::write(
@@ -302,21 +246,17 @@ fn chromium_renders_the_report_without_console_errors() {
 #[test]
 fn dot_of_plans_and_scene_graphs() {
     for demo in ["pan_cover.csv", "handover.csv", "tray.mcap"] {
-        let output = Command::new(env!("CARGO_BIN_EXE_duet"))
-            .args([
-                "compile",
-                &format!("examples/demos/{demo}"),
-                "--emit",
-                "dot",
-            ])
-            .current_dir(root())
-            .output()
-            .expect("run duet");
-        assert!(output.status.success(), "{demo}");
-        let dot = String::from_utf8_lossy(&output.stdout).into_owned();
+        let run = duet(&[
+            "compile",
+            &format!("examples/demos/{demo}"),
+            "--emit",
+            "dot",
+        ]);
+        assert_eq!(run.status, 0, "{demo}: {}", run.stderr);
+        let dot = run.stdout;
         assert!(dot.starts_with("digraph plan {"));
         assert!(dot.contains("digraph scene {"));
         assert_eq!(dot.matches('{').count(), dot.matches('}').count());
-        insta::assert_snapshot!(format!("dot_{}", demo.replace('.', "_")), dot);
+        insta::assert_snapshot!(format!("dot_{}", snapshot_name(demo)), dot);
     }
 }

@@ -8,8 +8,12 @@
 // A test that cannot generate its demonstration should stop right there.
 #![allow(clippy::expect_used, clippy::unwrap_used)]
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use std::path::Path;
 use std::process::Command;
+
+use common::{Run, duet, root, snapshot_name};
 
 use duet_backends::simulate;
 use duet_backends::support::{self, World};
@@ -341,38 +345,14 @@ fn a_timeout_counts_robot_time_and_a_safety_stop_ends_the_run() {
 
 // ----- the Rust backend -----
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
-        .canonicalize()
-        .expect("repository root")
-}
-
-fn duet(args: &[&str]) -> (i32, String, String) {
-    let output = Command::new(env!("CARGO_BIN_EXE_duet"))
-        .args(args)
-        .current_dir(root())
-        .env_remove("RUST_BACKTRACE")
-        .output()
-        .expect("run duet");
-    (
-        output.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&output.stdout).into_owned(),
-        String::from_utf8_lossy(&output.stderr).into_owned(),
-    )
-}
-
-/// The demonstrations of `examples/demos/` (recording files), sorted.
+/// The demonstrations of `examples/demos/` with their stems (`cups`, `pour`, …), which name
+/// their projects; sorted by stem.
 fn demos() -> Vec<(String, String)> {
-    let mut demos: Vec<(String, String)> = std::fs::read_dir(root().join("examples/demos"))
-        .expect("examples/demos")
-        .flatten()
-        .filter_map(|entry| {
-            let name = entry.file_name().to_string_lossy().into_owned();
-            let recording = name.ends_with(".mcap")
-                || (name.ends_with(".csv") && !name.ends_with(".truth.csv"));
-            let stem = name.split('.').next()?.to_owned();
-            recording.then(|| (stem, format!("examples/demos/{name}")))
+    let mut demos: Vec<(String, String)> = common::demos()
+        .into_iter()
+        .filter_map(|path| {
+            let stem = path.rsplit('/').next()?.split('.').next()?.to_owned();
+            Some((stem, path))
         })
         .collect();
     demos.sort();
@@ -391,7 +371,7 @@ fn the_committed_rust_plans_are_what_the_backend_writes() {
         let out = scratch.join(&stem);
         let _ = std::fs::remove_dir_all(&out);
         let out_text = out.to_string_lossy().into_owned();
-        let (status, _, stderr) = duet(&[
+        let Run { status, stderr, .. } = duet(&[
             "compile",
             &recording,
             "--emit",
@@ -680,13 +660,18 @@ fn generated_plans_build_and_print_what_the_interpreter_prints() {
 #[test]
 fn duet_simulate_prints_the_replica_and_fails_with_its_cause() {
     for demo in ["examples/demos/cups.csv", "examples/demos/tray.mcap"] {
-        let (status, stdout, stderr) = duet(&["simulate", demo]);
+        let Run {
+            status,
+            stdout,
+            stderr,
+            ..
+        } = duet(&["simulate", demo]);
         let errors: Vec<&str> = stderr
             .lines()
             .filter(|line| line.starts_with("error:"))
             .collect();
         insta::assert_snapshot!(
-            format!("simulate_{}", demo.replace(['/', '.'], "_")),
+            format!("simulate_{}", snapshot_name(demo)),
             format!(
                 "$ duet simulate {demo}\nstatus {status}\n{stdout}{}",
                 errors.join("\n")

@@ -12,27 +12,12 @@
 // The tests read their data files; the crate itself does no IO.
 #![allow(clippy::disallowed_methods)]
 
-use std::path::{Path, PathBuf};
+#[path = "../../tests/common/mod.rs"]
+mod common;
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("..")
-        .canonicalize()
-        .expect("repository root")
-}
+use std::path::Path;
 
-/// Files of `dir` (relative to the root) ending in `.duet`, sorted.
-fn files(dir: &str) -> Vec<String> {
-    let mut found: Vec<String> = std::fs::read_dir(root().join(dir))
-        .expect("the folder")
-        .flatten()
-        .map(|entry| entry.file_name().to_string_lossy().into_owned())
-        .filter(|name| name.ends_with(".duet"))
-        .map(|name| format!("{dir}/{name}"))
-        .collect();
-    found.sort();
-    found
-}
+use common::{files_ending, root};
 
 /// Reads an import relative to the importing file, as the command line does.
 fn loader(path: &str, importer: &str) -> Result<duet_dsl::Loaded, String> {
@@ -56,7 +41,7 @@ fn read(path: &str) -> String {
 
 #[test]
 fn every_bad_program_is_rejected_with_its_diagnostics() {
-    let bad: Vec<String> = files("tests/data/dsl")
+    let bad: Vec<String> = files_ending("tests/data/dsl", ".duet")
         .into_iter()
         .filter(|path| {
             path.rsplit('/')
@@ -91,7 +76,7 @@ fn every_bad_program_is_rejected_with_its_diagnostics() {
 
 #[test]
 fn every_example_checks_validates_and_is_formatted() {
-    let examples = files("examples/dsl");
+    let examples = files_ending("examples/dsl", ".duet");
     assert!(examples.len() >= 4);
     for path in examples {
         let text = read(&path);
@@ -113,8 +98,8 @@ fn every_example_checks_validates_and_is_formatted() {
 
 #[test]
 fn formatting_is_a_fixpoint_on_every_file() {
-    let mut all = files("tests/data/dsl");
-    all.extend(files("examples/dsl"));
+    let mut all = files_ending("tests/data/dsl", ".duet");
+    all.extend(files_ending("examples/dsl", ".duet"));
     all.push("stdlib/prelude.duet".into());
     let mut formatted_any = 0;
     for path in all {
@@ -144,7 +129,7 @@ fn formatting_is_a_fixpoint_on_every_file() {
 
 #[test]
 fn the_formatter_lays_out_a_messy_file() {
-    for path in files("tests/data/dsl") {
+    for path in files_ending("tests/data/dsl", ".duet") {
         let name = path.rsplit('/').next().unwrap_or_default();
         if !name.starts_with("format_") {
             continue;

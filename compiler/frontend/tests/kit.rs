@@ -2,6 +2,9 @@
 //! `examples/tools/make_kit.py` (through a `Folder` over the real filesystem) and on synthetic
 //! takes (through an in-memory `Folder`).
 
+#[path = "../../../tests/common/mod.rs"]
+mod common;
+
 use std::collections::BTreeMap;
 use std::io;
 use std::path::PathBuf;
@@ -11,6 +14,8 @@ use duet_frontend::kit::{self, Folder};
 use duet_frontend::{Place, ReadError, ReadOptions};
 use duet_ir::{Recording, SourceFormat, TimeSource, Track};
 use nalgebra::{UnitQuaternion, Vector3};
+
+use common::Prng;
 
 /// A folder on disk, shown to the user by the path it was given as.
 struct DiskFolder {
@@ -607,22 +612,6 @@ fn frame_files_in_natural_order_other_files_ignored_and_a_late_start() {
         error.message,
         "frame_007.json and frame_7.json are both frame 7"
     );
-}
-
-/// A tiny deterministic PRNG (xorshift64*), so the mutations are the same on every run.
-struct Prng(u64);
-
-impl Prng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
-    }
-
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n.max(1) as u64) as usize
-    }
 }
 
 #[test]

@@ -1,16 +1,16 @@
 //! Integration tests of the OptiTrack Motive CSV reader on the fixtures written by
 //! `examples/tools/make_motive.py`.
 
-use std::path::PathBuf;
+#[path = "../../../tests/common/mod.rs"]
+mod common;
+
 use std::time::{Duration, Instant};
+
+use common::{Prng, root};
 
 use duet_frontend::{LengthUnit, Place, ReadError, ReadOptions, motive};
 use duet_ir::{Recording, SourceFormat, TimeSource};
 use nalgebra::{UnitQuaternion, Vector3};
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
 
 fn bytes(relative: &str) -> Vec<u8> {
     let path = root().join(relative);
@@ -384,22 +384,6 @@ fn position_only_rigid_bodies() {
         Vector3::new(1.0, -3.0, 2.5)
     ));
     assert_eq!(cup.poses[1].rotation, UnitQuaternion::identity());
-}
-
-/// A tiny deterministic PRNG (xorshift64*), so the mutations are the same on every run.
-struct Prng(u64);
-
-impl Prng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
-    }
-
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n.max(1) as u64) as usize
-    }
 }
 
 #[test]
