@@ -5,6 +5,9 @@
 //! - Every input under `tests/data/<format>/` is inspected and its exit status, stdout and
 //!   stderr are a snapshot; inputs named `bad_*` must fail with status 1, and no input may
 //!   make the program panic.
+//! - Every example recording is compiled to each stage's output, and each is a snapshot:
+//!   its scene graphs (`--emit scene`, summarised: `scene_*`), its Interaction-Unit timeline
+//!   (`--emit timeline`, whole: `timeline_*`), and for the demos the behaviour tree (`bt_*`).
 //!
 //! - `examples/demos/` is what `examples/demos/generate.sh` makes now, byte for byte.
 //! - `duet synth` and `duet score` work end to end and reject bad input.
@@ -622,6 +625,119 @@ fn behaviour_trees_of_the_demos() {
         let run = duet(&["compile", &demo, "--emit", "bt"]);
         assert_eq!(run.status, 0, "{demo}: {}", run.stderr);
         insta::assert_snapshot!(format!("bt_{}", snapshot_name(&demo)), run.stdout);
+    }
+}
+
+/// The scene graphs of every shipped example recording, summarised as a snapshot a reviewer
+/// reads: a change of what interaction detection finds shows as a changed line of a run.
+#[test]
+fn scene_graphs_of_the_examples() {
+    for example in recordings("examples") {
+        let run = duet(&["compile", &example, "--emit", "scene"]);
+        assert_eq!(run.status, 0, "{example}: {}", run.stderr);
+        let scene: serde_json::Value = serde_json::from_str(&run.stdout).expect("scene JSON");
+        insta::assert_snapshot!(
+            format!("scene_{}", snapshot_name(&example)),
+            run.summarised(&scene_summary(&scene))
+        );
+    }
+}
+
+/// `--emit scene` in a few lines: the clock and the hands, each unity with its members and
+/// co-information, then each run of identical scene graphs with its time span and frames and
+/// each hand's edges as `from -> to (relation)` (nodes on no edge, other than the hand, after
+/// `alone:`). The edges' evidence (mutual information, relative pose) is left out: it is the
+/// same whenever the edges are, and a reviewer reads a detection change as changed edges.
+fn scene_summary(scene: &serde_json::Value) -> String {
+    let text = |value: &serde_json::Value| value.as_str().unwrap_or("-").to_owned();
+    let number = |value: &serde_json::Value| value.as_f64().expect("a number");
+    let mut out = format!(
+        "{} frames at {} Hz, {:.3} s; hands: right {}, left {}\n",
+        scene["frames"],
+        scene["rate_hz"],
+        number(&scene["duration_s"]),
+        text(&scene["hands"]["right"]),
+        text(&scene["hands"]["left"]),
+    );
+    let unities = scene["unities"].as_array().expect("unities");
+    if unities.is_empty() {
+        out.push_str("no unities\n");
+    }
+    for unity in unities {
+        let members: Vec<String> = unity["members"]
+            .as_array()
+            .expect("members")
+            .iter()
+            .map(text)
+            .collect();
+        out.push_str(&format!(
+            "unity {}: {} (co-information {:.3} bits)\n",
+            text(&unity["name"]),
+            members.join(", "),
+            number(&unity["co_information_bits"]),
+        ));
+    }
+    for run in scene["runs"].as_array().expect("runs") {
+        out.push_str(&format!(
+            "{:.3}–{:.3} s (frames {}..{})\n",
+            number(&run["start"]),
+            number(&run["end"]),
+            run["start_frame"],
+            run["end_frame"],
+        ));
+        for side in ["right", "left"] {
+            let graph = &run[side];
+            let edges = graph["edges"].as_array().expect("edges");
+            let mut parts: Vec<String> = edges
+                .iter()
+                .map(|edge| {
+                    format!(
+                        "{} -> {} ({})",
+                        text(&edge["from"]),
+                        text(&edge["to"]),
+                        text(&edge["relation"])
+                    )
+                })
+                .collect();
+            if parts.is_empty() {
+                parts.push("-".to_owned());
+            }
+            let alone: Vec<String> = graph["nodes"]
+                .as_array()
+                .expect("nodes")
+                .iter()
+                .filter(|node| {
+                    **node != scene["hands"][side]
+                        && !edges
+                            .iter()
+                            .any(|edge| edge["from"] == **node || edge["to"] == **node)
+                })
+                .map(text)
+                .collect();
+            let alone = if alone.is_empty() {
+                String::new()
+            } else {
+                format!("; alone: {}", alone.join(", "))
+            };
+            out.push_str(&format!("  {side}: {}{alone}\n", parts.join(", ")));
+        }
+    }
+    out
+}
+
+/// The Interaction-Unit timeline of every shipped example recording, as a snapshot. It is the
+/// whole JSON, not a summary: the timeline is a file format that `duet score`, the report and
+/// the evaluation read, so its bytes are what a golden file should hold; and printed one field
+/// per line, a moved unit boundary or a changed primitive is a one-line diff under its unit.
+#[test]
+fn timelines_of_the_examples() {
+    for example in recordings("examples") {
+        let run = duet(&["compile", &example, "--emit", "timeline"]);
+        assert_eq!(run.status, 0, "{example}: {}", run.stderr);
+        insta::assert_snapshot!(
+            format!("timeline_{}", snapshot_name(&example)),
+            run.document()
+        );
     }
 }
 

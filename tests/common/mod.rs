@@ -40,6 +40,11 @@ impl Run {
         self.document_of("stdout", &self.stdout)
     }
 
+    /// The same document with `summary` in place of what the run printed on stdout.
+    pub fn summarised(&self, summary: &str) -> String {
+        self.document_of("stdout, summarised", summary)
+    }
+
     fn document_of(&self, label: &str, stdout: &str) -> String {
         format!(
             "$ duet {}\nexit status {}\n--- stderr\n{}--- {label}\n{stdout}",
