@@ -5,6 +5,9 @@
 //! - Every input under `tests/data/<format>/` is inspected and its exit status, stdout and
 //!   stderr are a snapshot; inputs named `bad_*` must fail with status 1, and no input may
 //!   make the program panic.
+//! - Every example recording is compiled to each stage's output, and each is a snapshot:
+//!   its scene graphs (`--emit scene`, summarised: `scene_*`), its Interaction-Unit timeline
+//!   (`--emit timeline`, whole: `timeline_*`), and for the demos the behaviour tree (`bt_*`).
 //!
 //! - `examples/demos/` is what `examples/demos/generate.sh` makes now, byte for byte.
 //! - `duet synth` and `duet score` work end to end and reject bad input.
@@ -14,74 +17,11 @@
 // A test that cannot run its command should stop right there.
 #![allow(clippy::expect_used)]
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
-        .canonicalize()
-        .expect("repository root")
-}
-
-struct Run {
-    status: i32,
-    stdout: String,
-    stderr: String,
-}
-
-fn duet(args: &[&str]) -> Run {
-    let output = Command::new(env!("CARGO_BIN_EXE_duet"))
-        .args(args)
-        .current_dir(root())
-        .env_remove("RUST_BACKTRACE")
-        .output()
-        .expect("run duet");
-    Run {
-        status: output.status.code().unwrap_or(-1),
-        stdout: String::from_utf8_lossy(&output.stdout).into_owned(),
-        stderr: String::from_utf8_lossy(&output.stderr).into_owned(),
-    }
-}
-
-/// Recordings under `dir` (relative to the root): recording files, and folders holding a
-/// `3d_objects` folder (KIT takes). Sorted, so the order of snapshots is stable.
-fn recordings(dir: &str) -> Vec<String> {
-    let mut found = Vec::new();
-    let mut stack = vec![root().join(dir)];
-    while let Some(folder) = stack.pop() {
-        let Ok(entries) = std::fs::read_dir(&folder) else {
-            continue;
-        };
-        for entry in entries.flatten() {
-            let path = entry.path();
-            let relative = path
-                .strip_prefix(root())
-                .expect("under root")
-                .to_string_lossy()
-                .into_owned();
-            if path.is_dir() {
-                // A KIT take is a folder; under tests/data/kit every folder is one (some broken).
-                if path.join("3d_objects").is_dir() || folder.ends_with("kit") {
-                    found.push(relative);
-                } else if path
-                    .file_name()
-                    .is_some_and(|name| name != "tools" && name != "3d_objects")
-                {
-                    stack.push(path);
-                }
-            } else if relative.ends_with(".csv") || relative.ends_with(".mcap") {
-                found.push(relative);
-            }
-        }
-    }
-    found.sort();
-    found
-}
-
-fn snapshot_name(path: &str) -> String {
-    path.replace(['/', '.'], "_")
-}
+use common::{duet, recordings, root, scratch_folder, snapshot_name};
 
 #[test]
 fn inspect_every_example() {
@@ -162,13 +102,7 @@ fn inspect_every_test_input() {
         } else {
             assert_eq!(run.status, 0, "{input} is valid:\n{}", run.stderr);
         }
-        insta::assert_snapshot!(
-            format!("input_{}", snapshot_name(&input)),
-            format!(
-                "$ duet inspect {input}\nexit status {}\n--- stderr\n{}--- stdout\n{}",
-                run.status, run.stderr, run.stdout
-            )
-        );
+        insta::assert_snapshot!(format!("input_{}", snapshot_name(&input)), run.document());
     }
 }
 
@@ -249,8 +183,7 @@ fn a_missing_file_and_a_missing_manifest_are_errors() {
 fn shipped_demos_are_up_to_date() {
     let script =
         std::fs::read_to_string(root().join("examples/demos/generate.sh")).expect("generate.sh");
-    let scratch = std::env::temp_dir().join(format!("duet-demos-{}", std::process::id()));
-    std::fs::create_dir_all(&scratch).expect("scratch folder");
+    let scratch = scratch_folder("demos");
     let mut checked = 0;
     for line in script.lines().filter(|line| line.starts_with("synth ")) {
         let mut args: Vec<String> = line.split_whitespace().skip(1).map(str::to_owned).collect();
@@ -304,8 +237,7 @@ fn synth_lists_writes_and_rejects() {
         );
     }
 
-    let scratch = std::env::temp_dir().join(format!("duet-synth-{}", std::process::id()));
-    std::fs::create_dir_all(&scratch).expect("scratch folder");
+    let scratch = scratch_folder("synth");
     let out = scratch.join("stir.motive.csv");
     let run = duet(&[
         "synth",
@@ -436,8 +368,7 @@ fn compile_emits_the_scene_timeline() {
 /// A copy of the pan_cover demo in a scratch folder of its own, so that a test can give it
 /// another manifest: the folder, the recording, and the shipped manifest's text.
 fn scratch_copy_of_pan_cover(purpose: &str) -> (PathBuf, PathBuf, String) {
-    let scratch = std::env::temp_dir().join(format!("duet-{purpose}-{}", std::process::id()));
-    std::fs::create_dir_all(&scratch).expect("scratch folder");
+    let scratch = scratch_folder(purpose);
     let recording = scratch.join("pan_cover.csv");
     std::fs::copy(root().join("examples/demos/pan_cover.csv"), &recording).expect("copy");
     let manifest = std::fs::read_to_string(root().join("examples/demos/pan_cover.scene.toml"))
@@ -472,8 +403,7 @@ fn the_manifest_tunes_the_analysis() {
 
 #[test]
 fn the_compiled_timeline_scores_against_the_truth() {
-    let scratch = std::env::temp_dir().join(format!("duet-timeline-{}", std::process::id()));
-    std::fs::create_dir_all(&scratch).expect("scratch folder");
+    let scratch = scratch_folder("timeline");
     let prediction = scratch.join("pan_cover.timeline.json");
     let run = duet(&[
         "compile",
@@ -698,13 +628,125 @@ fn behaviour_trees_of_the_demos() {
     }
 }
 
+/// The scene graphs of every shipped example recording, summarised as a snapshot a reviewer
+/// reads: a change of what interaction detection finds shows as a changed line of a run.
+#[test]
+fn scene_graphs_of_the_examples() {
+    for example in recordings("examples") {
+        let run = duet(&["compile", &example, "--emit", "scene"]);
+        assert_eq!(run.status, 0, "{example}: {}", run.stderr);
+        let scene: serde_json::Value = serde_json::from_str(&run.stdout).expect("scene JSON");
+        insta::assert_snapshot!(
+            format!("scene_{}", snapshot_name(&example)),
+            run.summarised(&scene_summary(&scene))
+        );
+    }
+}
+
+/// `--emit scene` in a few lines: the clock and the hands, each unity with its members and
+/// co-information, then each run of identical scene graphs with its time span and frames and
+/// each hand's edges as `from -> to (relation)` (nodes on no edge, other than the hand, after
+/// `alone:`). The edges' evidence (mutual information, relative pose) is left out: it is the
+/// same whenever the edges are, and a reviewer reads a detection change as changed edges.
+fn scene_summary(scene: &serde_json::Value) -> String {
+    let text = |value: &serde_json::Value| value.as_str().unwrap_or("-").to_owned();
+    let number = |value: &serde_json::Value| value.as_f64().expect("a number");
+    let mut out = format!(
+        "{} frames at {} Hz, {:.3} s; hands: right {}, left {}\n",
+        scene["frames"],
+        scene["rate_hz"],
+        number(&scene["duration_s"]),
+        text(&scene["hands"]["right"]),
+        text(&scene["hands"]["left"]),
+    );
+    let unities = scene["unities"].as_array().expect("unities");
+    if unities.is_empty() {
+        out.push_str("no unities\n");
+    }
+    for unity in unities {
+        let members: Vec<String> = unity["members"]
+            .as_array()
+            .expect("members")
+            .iter()
+            .map(text)
+            .collect();
+        out.push_str(&format!(
+            "unity {}: {} (co-information {:.3} bits)\n",
+            text(&unity["name"]),
+            members.join(", "),
+            number(&unity["co_information_bits"]),
+        ));
+    }
+    for run in scene["runs"].as_array().expect("runs") {
+        out.push_str(&format!(
+            "{:.3}–{:.3} s (frames {}..{})\n",
+            number(&run["start"]),
+            number(&run["end"]),
+            run["start_frame"],
+            run["end_frame"],
+        ));
+        for side in ["right", "left"] {
+            let graph = &run[side];
+            let edges = graph["edges"].as_array().expect("edges");
+            let mut parts: Vec<String> = edges
+                .iter()
+                .map(|edge| {
+                    format!(
+                        "{} -> {} ({})",
+                        text(&edge["from"]),
+                        text(&edge["to"]),
+                        text(&edge["relation"])
+                    )
+                })
+                .collect();
+            if parts.is_empty() {
+                parts.push("-".to_owned());
+            }
+            let alone: Vec<String> = graph["nodes"]
+                .as_array()
+                .expect("nodes")
+                .iter()
+                .filter(|node| {
+                    **node != scene["hands"][side]
+                        && !edges
+                            .iter()
+                            .any(|edge| edge["from"] == **node || edge["to"] == **node)
+                })
+                .map(text)
+                .collect();
+            let alone = if alone.is_empty() {
+                String::new()
+            } else {
+                format!("; alone: {}", alone.join(", "))
+            };
+            out.push_str(&format!("  {side}: {}{alone}\n", parts.join(", ")));
+        }
+    }
+    out
+}
+
+/// The Interaction-Unit timeline of every shipped example recording, as a snapshot. It is the
+/// whole JSON, not a summary: the timeline is a file format that `duet score`, the report and
+/// the evaluation read, so its bytes are what a golden file should hold; and printed one field
+/// per line, a moved unit boundary or a changed primitive is a one-line diff under its unit.
+#[test]
+fn timelines_of_the_examples() {
+    for example in recordings("examples") {
+        let run = duet(&["compile", &example, "--emit", "timeline"]);
+        assert_eq!(run.status, 0, "{example}: {}", run.stderr);
+        insta::assert_snapshot!(
+            format!("timeline_{}", snapshot_name(&example)),
+            run.document()
+        );
+    }
+}
+
 /// A demonstration's plan printed as a DSL program compiles back to the same behaviour tree,
 /// byte for byte; the tree read back from its XML prints the same program's expanded form,
 /// which compiles to the same tree again.
 #[test]
 fn plans_go_through_the_dsl_and_back_unchanged() {
-    let scratch = std::env::temp_dir().join(format!("duet-dsl-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&scratch).expect("scratch folder");
+    let scratch = scratch_folder("dsl-cli");
     for demo in recordings("examples/demos") {
         let name = snapshot_name(&demo);
         let bt = duet(&["compile", &demo, "--emit", "bt"]);
@@ -768,8 +810,7 @@ fn plan_files_that_do_not_check_are_errors_naming_the_place() {
 /// demonstration's plan printed as DSL replays exactly as the demonstration itself does.
 #[test]
 fn a_plan_file_simulates_in_the_world_of_a_demonstration() {
-    let scratch = std::env::temp_dir().join(format!("duet-dsl-sim-{}", std::process::id()));
-    std::fs::create_dir_all(&scratch).expect("scratch folder");
+    let scratch = scratch_folder("dsl-sim");
     let demo = "examples/demos/cups.csv";
     let program = scratch.join("cups.duet");
     let program_text = program.to_string_lossy().into_owned();
