@@ -843,3 +843,19 @@ fn the_books_catalog_chapter_is_the_catalog() {
         "book/src/catalog.md is stale: `duet catalog --emit markdown > book/src/catalog.md`"
     );
 }
+
+/// The book's chapter on parameters is what `duet parameters` prints from the registry, so a
+/// parameter added to a pass appears in the book (and a stale chapter fails here).
+#[test]
+fn the_books_parameters_chapter_is_the_registry() {
+    let run = duet(&["parameters"]);
+    assert_eq!(run.status, 0, "{}", run.stderr);
+    assert!(run.stdout.contains("| `window_s` | s | `0.5` |"), "{}", run.stdout);
+    assert!(run.stdout.contains("## runtime"), "{}", run.stdout);
+    let chapter =
+        std::fs::read_to_string(root().join("book/src/parameters.md")).expect("the chapter");
+    assert_eq!(
+        chapter, run.stdout,
+        "book/src/parameters.md is stale: `duet parameters > book/src/parameters.md`"
+    );
+}
