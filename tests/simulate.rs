@@ -12,12 +12,12 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use duet_backends::simulate;
-use duet_backends::support::{self, World};
 use duet_backends::{ValidPlan, validate};
 use duet_eval::replica::{plan_of, replica_of};
 use duet_eval::{Case, run_case, sweep_at};
 use duet_ir::{Plan, PlanNode, PlanTree, PortValue};
 use duet_passes::{AnalysisParams, GraspParams, PlanParams, default_robots, plan_actions};
+use duet_stdlib::execution::{self, World};
 use duet_stdlib::runtime::{Config, Object, Pose, Robots, Status, parse_pose};
 
 /// Every scenario × noise × mirror at 60 Hz, seed 1: (successes, cases, one line per failure).
@@ -213,11 +213,11 @@ fn valid(root: PlanNode) -> ValidPlan {
     .expect("valid")
 }
 
-fn ran(root: PlanNode) -> support::Run {
+fn ran(root: PlanNode) -> execution::Run {
     simulate::run(&valid(root), &small_world(), Config::default())
 }
 
-fn logged(run: &support::Run) -> Vec<&str> {
+fn logged(run: &execution::Run) -> Vec<&str> {
     run.summary
         .log
         .iter()
@@ -290,7 +290,7 @@ fn parallel_branches_run_on_their_own_clocks_and_end_together() {
     assert_eq!(parallel.result, Ok(Status::Success));
     let [x, y] = parallel.summary.arm_time_s;
     assert_eq!(x, y, "both clocks at the parallel node's end");
-    let took = |run: &support::Run, node: &str| {
+    let took = |run: &execution::Run, node: &str| {
         let entry = run
             .summary
             .log
@@ -335,7 +335,7 @@ fn a_timeout_counts_robot_time_and_a_safety_stop_ends_the_run() {
     let stop = run.result.clone().expect_err("a stop");
     assert_eq!(stop.node, "far");
     assert_eq!(logged(&run), ["far"]);
-    let report = support::report(&run);
+    let report = execution::report(&run);
     assert!(report.starts_with("outcome: safety stop\nsafety stop at node 'far' (arm_x): target"));
 }
 
@@ -379,8 +379,29 @@ fn demos() -> Vec<(String, String)> {
     demos
 }
 
-/// The committed generated projects are what the backend writes now (`DUET_BLESS=1` rewrites
-/// them).
+/// The files under `dir`, as sorted paths relative to it (none when it does not exist).
+fn files_under(dir: &Path) -> Vec<String> {
+    fn walk(dir: &Path, prefix: &str, files: &mut Vec<String>) {
+        let Ok(entries) = std::fs::read_dir(dir) else {
+            return;
+        };
+        for entry in entries.flatten() {
+            let name = format!("{prefix}{}", entry.file_name().to_string_lossy());
+            if entry.path().is_dir() {
+                walk(&entry.path(), &format!("{name}/"), files);
+            } else {
+                files.push(name);
+            }
+        }
+    }
+    let mut files = Vec::new();
+    walk(dir, "", &mut files);
+    files.sort();
+    files
+}
+
+/// The committed generated projects are what the backend writes now, file for file
+/// (`DUET_BLESS=1` rewrites them).
 #[test]
 fn the_committed_rust_plans_are_what_the_backend_writes() {
     let bless = std::env::var_os("DUET_BLESS").is_some();
@@ -402,7 +423,28 @@ fn the_committed_rust_plans_are_what_the_backend_writes() {
             "../../../stdlib",
         ]);
         assert_eq!(status, 0, "{recording}: {stderr}");
-        for file in ["Cargo.toml", "src/main.rs", "src/plan.rs", "src/support.rs"] {
+        let written = files_under(&out);
+        assert_eq!(
+            written,
+            ["Cargo.toml", "src/main.rs", "src/plan.rs"],
+            "{recording}: the files of a project"
+        );
+        // Sources the backend no longer writes (a build in place leaves `Cargo.lock` and
+        // `target/` beside `src/`, which the tree ignores).
+        for file in files_under(&committed.join("src")) {
+            let file = format!("src/{file}");
+            if written.contains(&file) {
+                continue;
+            }
+            if bless {
+                std::fs::remove_file(committed.join(&file)).expect("remove");
+            } else {
+                stale.push(format!(
+                    "tests/rust_plans/{stem}/{file} (no longer written)"
+                ));
+            }
+        }
+        for file in &written {
             let now = std::fs::read_to_string(out.join(file)).expect("written");
             if bless {
                 std::fs::create_dir_all(committed.join("src")).expect("mkdir");
@@ -664,7 +706,7 @@ fn generated_plans_build_and_print_what_the_interpreter_prints() {
         ("hostile", &hostile_plan, &hostile_world),
     ] {
         let interpreted = simulate::run(plan, world, Config::default());
-        let expected = support::report(&interpreted);
+        let expected = execution::report(&interpreted);
         let (status, printed) = build_and_run(name, &project(plan, world, name, &stdlib));
         assert_eq!(
             printed, expected,

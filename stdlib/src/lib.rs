@@ -1,9 +1,13 @@
 //! Duet's standard library: what every backend shares.
 //!
-//! Today: the [`catalog`] of custom behaviour-tree nodes, the single source of truth for their
-//! names, kinds and ports. The DSL prelude and the runtime that generated Rust plans link
-//! against will live here too.
+//! - [`catalog`]: the custom behaviour-tree nodes, the single source of truth for their names,
+//!   kinds and ports;
+//! - [`prelude`]: the standard subtrees, written in the DSL;
+//! - [`runtime`]: the world model and one method per catalog node, on simulated or real arms;
+//! - [`execution`]: the control-node semantics of a run on the runtime, which `duet simulate`'s
+//!   interpreter and every generated Rust plan share.
 
 pub mod catalog;
+pub mod execution;
 pub mod prelude;
 pub mod runtime;

@@ -5,14 +5,14 @@
 //! - [`btcpp`]: BehaviorTree.CPP v4 XML;
 //! - [`rust`]: a Cargo project that runs the plan on the runtime of `duet-stdlib`;
 //! - [`simulate`]: the interpreter of a plan on the simulated arms, the world seeded from a
-//!   demonstration, and the replica check;
-//! - [`support`]: the execution semantics that the interpreter and the generated Rust share
-//!   (the Rust backend copies this very file into every project).
+//!   demonstration, and the replica check.
+//!
+//! The execution semantics that the interpreter and the generated Rust share are
+//! `duet_stdlib::execution`, which a generated project calls as a dependency.
 
 pub mod btcpp;
 pub mod rust;
 pub mod simulate;
-pub mod support;
 
 use duet_ir::{Plan, PlanNode, PortValue};
 use duet_stdlib::catalog::{self, Direction, PortType};

@@ -13,7 +13,7 @@
 //! - [`run`] executes a plan with BehaviorTree.CPP's semantics for nodes that finish in one
 //!   tick: a sequence until a child fails, a fallback until one succeeds, a parallel node's
 //!   branches in order on their arms' own clocks and then both clocks together, retries and
-//!   timeouts as [`crate::support`] defines them (shared with the generated Rust).
+//!   timeouts as [`duet_stdlib::execution`] defines them (shared with the generated Rust).
 //! - [`check_replica`]: every manipulated object (a member of what a hand–object interaction
 //!   of the scene graphs manipulates) must end within [`POSITION_TOLERANCE_M`] and
 //!   [`ANGLE_TOLERANCE_RAD`] of where the demonstration left it (the position alone where the
@@ -25,6 +25,7 @@
 use std::collections::BTreeMap;
 
 use duet_ir::{InteractionKind, Node, PlanNode, SampledRecording, SceneGraphs};
+use duet_stdlib::execution::{Cx, Run, Tick, World};
 use duet_stdlib::runtime::pose::{position_error, rotation_error};
 use duet_stdlib::runtime::{
     Config, HOME, Object, Pose, Robots, SafetyStop, Status, parse_pose, pose_text,
@@ -32,7 +33,6 @@ use duet_stdlib::runtime::{
 use nalgebra::Translation3;
 
 use crate::ValidPlan;
-use crate::support::{Cx, Run, Tick, World};
 
 /// How far an object may end from the demonstration's final position (m).
 pub const POSITION_TOLERANCE_M: f64 = 0.02;

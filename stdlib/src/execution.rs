@@ -1,9 +1,9 @@
-//! The execution semantics of a plan on the runtime, shared word for word by `duet simulate`'s
-//! interpreter and by every generated Rust plan (the Rust backend copies this file into the
-//! project it writes, as `src/support.rs`), so that the two cannot drift apart.
+//! The execution semantics of a plan on the runtime: one module that `duet simulate`'s
+//! interpreter (`duet_backends::simulate`) and every generated Rust plan (which depends on this
+//! crate) both call, so that the two cannot drift apart.
 //!
-//! It depends on `duet-stdlib` only. A plan's control nodes are the caller's (the interpreter
-//! walks the plan IR, a generated plan is Rust control flow); what they share is here:
+//! A plan's control nodes are the caller's (the interpreter walks the plan IR, a generated plan
+//! is Rust control flow); what they share is here:
 //!
 //! - [`Cx::leaf`] runs one catalog node: outside a parallel node it first brings both arms'
 //!   clocks together (a sequence is sequential in time too), it keeps unities (objects moved
@@ -24,7 +24,7 @@
 
 use std::fmt::Write as _;
 
-use duet_stdlib::runtime::{
+use crate::runtime::{
     Arm, Config, Object, Pose, Robots, Runtime, SafetyStop, Status, Summary, pose_text,
 };
 
