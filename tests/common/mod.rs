@@ -10,9 +10,12 @@
 #![allow(dead_code)]
 // A helper that cannot do its job (run a command, read a folder) should stop the test there.
 #![allow(clippy::expect_used)]
+// Tests read files and print; the crates that forbid IO (the DSL) forbid it in their own code.
+#![allow(clippy::disallowed_methods, clippy::disallowed_macros)]
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use std::time::{Duration, Instant};
 
 /// The repository root: the nearest folder above the crate under test that holds the
 /// workspace's `Cargo.lock` (the same for every crate, however deep it lies).
@@ -64,7 +67,9 @@ pub fn duet(args: &[&str]) -> Run {
 /// Runs `duet ARGS` in `folder`. A backtrace setting of the caller's is removed, so that a
 /// panic prints the same wherever the test runs.
 pub fn duet_in(folder: &Path, args: &[&str]) -> Run {
-    // Only duet-cli's test targets have the binary; the others never call this.
+    // Only duet-cli's test targets have the binary (`env!` would not compile in the other
+    // crates that share this module, which never call this).
+    #[allow(clippy::option_env_unwrap)]
     let binary = option_env!("CARGO_BIN_EXE_duet").expect("a test target of duet-cli");
     let output = Command::new(binary)
         .args(args)
@@ -201,4 +206,19 @@ impl Prng {
     pub fn below(&mut self, n: usize) -> usize {
         (self.next() % n.max(1) as u64) as usize
     }
+}
+
+/// The verdict of a mutation test over `outcomes` (`[rejected, accepted]` inputs, counted
+/// since `started`): both outcomes occur, so the mutations reach past the first check, and
+/// every input was read within 5 s, so none makes a reader hang.
+pub fn assert_mutations_were_read(outcomes: [usize; 2], started: Instant) {
+    assert!(
+        outcomes[0] > 0 && outcomes[1] > 0,
+        "both outcomes occur: {outcomes:?}"
+    );
+    assert!(
+        started.elapsed() < Duration::from_secs(5),
+        "took {:?}",
+        started.elapsed()
+    );
 }

@@ -8,14 +8,14 @@ mod common;
 use std::collections::BTreeMap;
 use std::io;
 use std::path::PathBuf;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use duet_frontend::kit::{self, Folder};
 use duet_frontend::{Place, ReadError, ReadOptions};
 use duet_ir::{Recording, SourceFormat, TimeSource, Track};
 use nalgebra::{UnitQuaternion, Vector3};
 
-use common::Prng;
+use common::{Prng, assert_mutations_were_read};
 
 /// A folder on disk, shown to the user by the path it was given as.
 struct DiskFolder {
@@ -671,15 +671,7 @@ fn mutated_takes_never_panic_or_hang() {
         let result = kit::read(&folder, &ReadOptions::default());
         outcomes[usize::from(result.is_ok())] += 1;
     }
-    assert!(
-        outcomes[0] > 0 && outcomes[1] > 0,
-        "both outcomes occur: {outcomes:?}"
-    );
-    assert!(
-        started.elapsed() < Duration::from_secs(5),
-        "took {:?}",
-        started.elapsed()
-    );
+    assert_mutations_were_read(outcomes, started);
 }
 
 #[test]

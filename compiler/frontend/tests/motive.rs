@@ -4,9 +4,9 @@
 #[path = "../../../tests/common/mod.rs"]
 mod common;
 
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
-use common::{Prng, root};
+use common::{Prng, assert_mutations_were_read, root};
 
 use duet_frontend::{LengthUnit, Place, ReadError, ReadOptions, motive};
 use duet_ir::{Recording, SourceFormat, TimeSource};
@@ -433,15 +433,7 @@ fn mutated_exports_never_panic_or_hang() {
             outcomes[usize::from(result.is_ok())] += 1;
         }
     }
-    assert!(
-        outcomes[0] > 0 && outcomes[1] > 0,
-        "both outcomes occur: {outcomes:?}"
-    );
-    assert!(
-        started.elapsed() < Duration::from_secs(5),
-        "took {:?}",
-        started.elapsed()
-    );
+    assert_mutations_were_read(outcomes, started);
 }
 
 #[test]
