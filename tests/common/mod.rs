@@ -206,6 +206,32 @@ impl Prng {
     pub fn below(&mut self, n: usize) -> usize {
         (self.next() % n.max(1) as u64) as usize
     }
+
+    /// Mutates `bytes` by operator `kind` (0 to 3): cut it short, flip 1 to 8 bits, set 1 to 4
+    /// bytes to `interesting` ones, or take out up to `max_cut` bytes.
+    pub fn mutate(&mut self, bytes: &mut Vec<u8>, kind: usize, interesting: &[u8], max_cut: usize) {
+        match kind {
+            0 => bytes.truncate(self.below(bytes.len())),
+            1 => {
+                for _ in 0..1 + self.below(8) {
+                    let at = self.below(bytes.len());
+                    bytes[at] ^= 1 << self.below(8);
+                }
+            }
+            2 => {
+                for _ in 0..1 + self.below(4) {
+                    let at = self.below(bytes.len());
+                    bytes[at] = interesting[self.below(interesting.len())];
+                }
+            }
+            3 => {
+                let from = self.below(bytes.len());
+                let to = (from + self.below(max_cut)).min(bytes.len());
+                bytes.drain(from..to);
+            }
+            _ => panic!("mutation operator {kind} of 0 to 3"),
+        }
+    }
 }
 
 /// The verdict of a mutation test over `outcomes` (`[rejected, accepted]` inputs, counted

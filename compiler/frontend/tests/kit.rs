@@ -635,25 +635,7 @@ fn mutated_takes_never_panic_or_hang() {
         let victim = prng.below(frames.len());
         let bytes = &mut frames[victim];
         match round % 5 {
-            0 => bytes.truncate(prng.below(bytes.len())),
-            1 => {
-                for _ in 0..1 + prng.below(8) {
-                    let at = prng.below(bytes.len());
-                    bytes[at] ^= 1 << prng.below(8);
-                }
-            }
-            2 => {
-                for _ in 0..1 + prng.below(4) {
-                    let at = prng.below(bytes.len());
-                    bytes[at] = interesting[prng.below(interesting.len())];
-                }
-            }
-            3 => {
-                let from = prng.below(bytes.len());
-                let to = (from + prng.below(120)).min(bytes.len());
-                bytes.drain(from..to);
-            }
-            _ => {
+            4 => {
                 // Drop a frame or rename the class of a box.
                 if prng.below(2) == 0 {
                     frames.remove(victim);
@@ -663,6 +645,7 @@ fn mutated_takes_never_panic_or_hang() {
                     *bytes = text.into_bytes();
                 }
             }
+            kind => prng.mutate(bytes, kind, &interesting, 120),
         }
         let mut folder = MemoryFolder::default();
         for (i, bytes) in frames.iter().enumerate() {

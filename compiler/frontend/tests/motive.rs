@@ -409,26 +409,7 @@ fn mutated_exports_never_panic_or_hang() {
     for fixture in &fixtures {
         for round in 0..120 {
             let mut input = fixture.clone();
-            match round % 4 {
-                0 => input.truncate(prng.below(input.len())),
-                1 => {
-                    for _ in 0..1 + prng.below(8) {
-                        let at = prng.below(input.len());
-                        input[at] ^= 1 << prng.below(8);
-                    }
-                }
-                2 => {
-                    for _ in 0..1 + prng.below(4) {
-                        let at = prng.below(input.len());
-                        input[at] = interesting[prng.below(interesting.len())];
-                    }
-                }
-                _ => {
-                    let from = prng.below(input.len());
-                    let to = (from + prng.below(200)).min(input.len());
-                    input.drain(from..to);
-                }
-            }
+            prng.mutate(&mut input, round % 4, &interesting, 200);
             let result = motive::read("mutated.csv", &input, &ReadOptions::default());
             outcomes[usize::from(result.is_ok())] += 1;
         }
