@@ -3,36 +3,38 @@
 //!
 //! For every hand h and object o close enough to interact:
 //!
-//! 1. **Motion coupling** ([`evidence`]). Over a window centred on each frame, the mutual
+//! 1. **Motion coupling** (`evidence.rs`). Over a window centred on each frame, the mutual
 //!    information between the hand's and the object's positions under the additive model
 //!    X_o = X_h + N: I = H(X_o) − H(X_o − X_h), Gaussian entropies with a noise floor. It is
 //!    high only when the object moves *and* keeps its place in the hand's frame; a still
-//!    object, or one moved by the other hand, gives none ([`window::additive_mutual_information`]).
-//! 2. **Seeds** ([`seeds`]). Coupling above the threshold for `confirm_s` seeds a grasp. So
+//!    object, or one moved by the other hand, gives none
+//!    ([`window::additive_mutual_information`]).
+//! 2. **Seeds** (`seeds.rs`). Coupling above the threshold for `confirm_s` seeds a grasp. So
 //!    does a reach that ends resting at an object for `dwell_s` (a hand that holds a cup still
 //!    for the other hand to stir in it never moves it).
-//! 3. **Extent** ([`extent`]). A seed grows backwards and forwards while the object keeps its
+//! 3. **Extent** (`extent.rs`). A seed grows backwards and forwards while the object keeps its
 //!    place in the hand's frame (within `hold_tolerance_m`), across occlusions up to
 //!    `max_occlusion_s`: the grasp starts when the hand arrives, before the lift, and ends when
 //!    the hand leaves.
-//! 4. **Unities** ([`unity`]). Objects one hand moves at once that also keep their places
+//! 4. **Unities** (`unity.rs`). Objects one hand moves at once that also keep their places
 //!    relative to each other are one unity (their co-information with the hand is positive).
-//! 5. **Grasps** ([`grasps`]). Each frame's hand manipulates the candidate with the most
+//! 5. **Grasps** (`hand_object.rs`). Each frame's hand manipulates the candidate with the most
 //!    evidence, or its unity; within a grasp, stretches where the object is at rest are holds.
-//! 6. **Rest** ([`rest`]). A manipulated object rests on a background object from the frame
+//! 6. **Rest** (`rest.rs`). A manipulated object rests on a background object from the frame
 //!    after which the distance between their centres stays steady (its entropy drops) for
 //!    `rest_window_s`, within `object_object_distance_m`. An object carried past another is
 //!    not steady.
 //!
-//! Every stage reads one [`context::Context`]: the clock, the parameters in seconds and in
-//! frames, the hands and objects, and every entity's [`signals`].
+//! Every stage reads one `Context` (`context.rs`): the clock, the parameters in seconds and in
+//! frames, the hands and objects, and every entity's [`signals`]. `runs.rs` turns per-frame
+//! verdicts into intervals; `fixtures.rs` builds the small recordings the unit tests use.
 
 mod context;
 mod evidence;
 mod extent;
 #[cfg(test)]
 mod fixtures;
-mod grasps;
+mod hand_object;
 mod params;
 mod rest;
 mod runs;
@@ -44,7 +46,7 @@ pub mod window;
 use duet_ir::{SampledRecording, SceneGraphs, Side, Unity};
 
 use context::Context;
-use grasps::Grasp;
+use hand_object::Grasp;
 pub use params::AnalysisParams;
 
 /// Finds the interactions of both hands and builds their scene graphs.
@@ -59,7 +61,8 @@ pub fn detect_interactions(sampled: &SampledRecording, params: &AnalysisParams) 
             continue;
         };
         let mine = seeds::grasps_of(&context, side, &candidates);
-        let assigned = grasps::assign_per_frame(&mine, &attachments, context.frames, &mut unities);
+        let assigned =
+            hand_object::assign_per_frame(&mine, &attachments, context.frames, &mut unities);
         for (node, start, end) in runs::runs_of(&assigned) {
             if end - start < context.timing.min_interaction {
                 continue;
@@ -71,7 +74,7 @@ pub fn detect_interactions(sampled: &SampledRecording, params: &AnalysisParams) 
                 members: unity::members_of(node, &unities),
                 frames: start..end,
             };
-            interactions.push(grasps::hand_object(&context, &grasp, &candidates));
+            interactions.push(hand_object::interaction(&context, &grasp, &candidates));
             interactions.extend(rest::rests_on(&context, &grasp));
         }
     }

@@ -10,7 +10,7 @@ use duet_ir::{EntityId, Interaction, InteractionKind, Pose, mean_rotation};
 use nalgebra::{Translation3, UnitQuaternion, Vector3};
 
 use super::context::Context;
-use super::grasps::Grasp;
+use super::hand_object::Grasp;
 use super::runs::runs_of;
 use super::signals::{EntitySignals, median_of};
 

@@ -1,5 +1,5 @@
-//! Grasps: what each hand manipulates frame by frame, and the hand–object interactions that
-//! result, with their evidence (peak mutual information, the hand's pose in the object's
+//! Hand–object interactions (grasps): what each hand manipulates frame by frame, and the
+//! interactions that result, with their evidence (peak mutual information, the hand's pose in the object's
 //! frame) and their holds (stretches within the grasp where the object is at rest).
 
 use std::ops::Range;
@@ -76,7 +76,7 @@ pub(super) fn assign_per_frame(
 
 /// The hand–object interaction of a grasp: the hand's pose in the (first) object's frame,
 /// the peak MI of the hand's candidates on the grasp's objects, and the holds.
-pub(super) fn hand_object(
+pub(super) fn interaction(
     context: &Context,
     grasp: &Grasp,
     candidates: &[Candidate],
@@ -230,7 +230,7 @@ mod tests {
                 ..candidate(1, 0, 400, 8.0)
             },
         ];
-        let interaction = hand_object(&context, &grasp, &candidates);
+        let interaction = interaction(&context, &grasp, &candidates);
         assert_eq!((interaction.start, interaction.end), (0, 400));
         assert_eq!(interaction.mi_bits, Some(3.5));
         // The hand is 5 cm above the cup, in the cup's frame.
