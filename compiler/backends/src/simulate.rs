@@ -80,7 +80,7 @@ pub fn world(sampled: &SampledRecording, scene: &SceneGraphs, robots: &duet_ir::
                 .filter_map(|id| sampled.entities.get(id.index()))
                 .map(|entity| entity.name.clone())
                 .collect();
-            (duet_passes::plan::node_name(node, scene, sampled), members)
+            (scene.node_name(node, sampled), members)
         })
         .collect();
     World {

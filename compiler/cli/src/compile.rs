@@ -11,6 +11,7 @@
 use std::io::Write as _;
 
 use duet_frontend::{Place, ReadError};
+use duet_ir::timeline::{Hands, Timeline, fixed, pose_array};
 use duet_ir::{HandGraph, Node, SampledRecording, SceneGraphs, Side};
 use duet_passes::{default_robots, detect_interactions, plan_actions};
 use serde::Serialize;
@@ -115,7 +116,7 @@ pub fn run(
                     return Err(ReadError::new(
                         &source,
                         Place::Entity {
-                            name: node_name(held, &scene, &loaded.sampled),
+                            name: scene.node_name(held, &loaded.sampled),
                             time_s: Some(loaded.sampled.clock.time(since)),
                         },
                         format!(
@@ -332,15 +333,9 @@ struct SceneFile<'a> {
     rate_hz: f64,
     frames: usize,
     duration_s: f64,
-    hands: Hands,
+    hands: Hands<Option<String>>,
     unities: Vec<UnityRecord>,
     runs: Vec<RunRecord>,
-}
-
-#[derive(Serialize)]
-struct Hands {
-    right: Option<String>,
-    left: Option<String>,
 }
 
 #[derive(Serialize)]
@@ -376,85 +371,23 @@ struct EdgeRecord {
     pose: [f64; 7],
 }
 
-fn fixed(value: f64) -> f64 {
-    let rounded = (value * 1e6).round() / 1e6;
-    if rounded == 0.0 { 0.0 } else { rounded }
-}
-
-/// The name of a node: the hand's entity, an object's name, or a unity's members joined by
-/// `+` in alphabetical order (the truth files' convention).
-fn node_name(node: Node, scene: &SceneGraphs, sampled: &SampledRecording) -> String {
-    match node {
-        Node::Hand(side) => scene.hand(side).map_or_else(
-            || side.as_str().to_owned(),
-            |id| sampled.entities[id.index()].name.clone(),
-        ),
-        Node::Object(_) | Node::Unity(_) => duet_passes::plan::node_name(node, scene, sampled),
-    }
-}
-
 fn graph_record(graph: &HandGraph, scene: &SceneGraphs, sampled: &SampledRecording) -> GraphRecord {
     GraphRecord {
         nodes: graph
             .nodes()
-            .map(|node| node_name(node, scene, sampled))
+            .map(|node| scene.node_name(node, sampled))
             .collect(),
         edges: graph
             .all_edges()
-            .map(|(from, to, edge)| {
-                let t = edge.relative_pose.translation.vector;
-                let q = edge.relative_pose.rotation.quaternion().coords;
-                EdgeRecord {
-                    from: node_name(from, scene, sampled),
-                    to: node_name(to, scene, sampled),
-                    relation: edge.relation.as_str(),
-                    mi_bits: edge.mi_bits.map(fixed),
-                    pose: [t.x, t.y, t.z, q.x, q.y, q.z, q.w].map(fixed),
-                }
+            .map(|(from, to, edge)| EdgeRecord {
+                from: scene.node_name(from, sampled),
+                to: scene.node_name(to, sampled),
+                relation: edge.relation.as_str(),
+                mi_bits: edge.mi_bits.map(fixed),
+                pose: pose_array(&edge.relative_pose),
             })
             .collect(),
     }
-}
-
-#[derive(Serialize)]
-struct TimelineFile<'a> {
-    source: &'a str,
-    duration_s: f64,
-    hands: Hands,
-    units: Vec<UnitRecord>,
-    primitives: Vec<PrimitiveRecord>,
-}
-
-#[derive(Serialize)]
-struct PrimitiveRecord {
-    unit: usize,
-    time: f64,
-    mode: &'static str,
-    action: &'static str,
-    hand: &'static str,
-    arm: Option<&'static str>,
-    object: String,
-    target: Option<String>,
-    /// θ: x, y, z (m), qx, qy, qz, qw.
-    pose: [f64; 7],
-}
-
-#[derive(Serialize)]
-struct UnitRecord {
-    start: f64,
-    end: f64,
-    mode: &'static str,
-    right: Option<String>,
-    left: Option<String>,
-    dominant: Option<String>,
-    reference: Option<String>,
-    handover_from: Option<&'static str>,
-}
-
-fn pose_array(pose: &duet_ir::Pose) -> [f64; 7] {
-    let t = pose.translation.vector;
-    let q = pose.rotation.quaternion().coords;
-    [t.x, t.y, t.z, q.x, q.y, q.z, q.w].map(fixed)
 }
 
 fn timeline_json(
@@ -463,64 +396,13 @@ fn timeline_json(
     scene: &SceneGraphs,
     sampled: &SampledRecording,
 ) -> String {
-    let last = sampled.clock.frames.saturating_sub(1);
-    let time = |frame: usize| fixed(sampled.clock.time(frame.min(last)));
-    let name = |node: Option<Node>| node.map(|node| node_name(node, scene, sampled));
-    let hand = |side: Side| {
-        scene
-            .hand(side)
-            .map(|id| sampled.entities[id.index()].name.clone())
-    };
-    let file = TimelineFile {
-        source,
-        duration_s: fixed(sampled.duration_s()),
-        hands: Hands {
-            right: hand(Side::Right),
-            left: hand(Side::Left),
-        },
-        units: coordination
-            .units
-            .iter()
-            .map(|unit| UnitRecord {
-                start: time(unit.start),
-                end: time(unit.end),
-                mode: unit.mode.as_str(),
-                right: name(unit.right),
-                left: name(unit.left),
-                dominant: name(unit.dominant),
-                reference: name(unit.reference),
-                handover_from: unit.handover_from.map(Side::as_str),
-            })
-            .collect(),
-        primitives: coordination
-            .primitives
-            .iter()
-            .map(|primitive| PrimitiveRecord {
-                unit: primitive.unit,
-                time: time(primitive.frame),
-                mode: primitive.mode.as_str(),
-                action: primitive.action.as_str(),
-                hand: primitive.hand.as_str(),
-                arm: primitive.arm.map(duet_ir::Arm::as_str),
-                object: node_name(primitive.object, scene, sampled),
-                target: name(primitive.target),
-                pose: pose_array(&primitive.pose),
-            })
-            .collect(),
-    };
-    let mut text = serde_json::to_string_pretty(&file).unwrap_or_default();
-    text.push('\n');
-    text
+    Timeline::new(source, coordination, scene, sampled).to_json()
 }
 
 fn scene_json(source: &str, scene: &SceneGraphs, sampled: &SampledRecording) -> String {
     let time =
         |frame: usize| fixed(frame.min(scene.frames.saturating_sub(1)) as f64 / scene.rate_hz);
-    let hand = |side: Side| {
-        scene
-            .hand(side)
-            .map(|id| sampled.entities[id.index()].name.clone())
-    };
+    let hand = |side: Side| scene.hand_name(side, sampled).map(str::to_owned);
     let file = SceneFile {
         source,
         rate_hz: fixed(scene.rate_hz),
@@ -535,15 +417,11 @@ fn scene_json(source: &str, scene: &SceneGraphs, sampled: &SampledRecording) -> 
             .iter()
             .enumerate()
             .map(|(index, unity)| UnityRecord {
-                name: duet_passes::plan::node_name(
-                    Node::Unity(duet_ir::UnityId(index as u32)),
-                    scene,
-                    sampled,
-                ),
+                name: scene.node_name(Node::Unity(duet_ir::UnityId(index as u32)), sampled),
                 members: unity
                     .members
                     .iter()
-                    .map(|id| sampled.entities[id.index()].name.clone())
+                    .map(|&id| sampled.entity_name(id).to_owned())
                     .collect(),
                 co_information_bits: fixed(unity.co_information_bits),
             })

@@ -128,43 +128,9 @@ fn find_truth(path: &Path) -> Option<PathBuf> {
     candidates.into_iter().find(|candidate| candidate.is_file())
 }
 
-fn read_truth(path: &Path) -> Result<duet_report::Truth, String> {
+fn read_truth(path: &Path) -> Result<duet_ir::Truth, String> {
     let display = path.display();
     let bytes = std::fs::read(path).map_err(|error| format!("{display}: cannot read: {error}"))?;
-    let truth: duet_synth::truth::Truth = serde_json::from_slice(&bytes)
-        .map_err(|error| format!("{display}: not a truth file, left out of the report: {error}"))?;
-    let mode = |mode: duet_synth::truth::Mode| match mode {
-        duet_synth::truth::Mode::Idle => duet_ir::Mode::Idle,
-        duet_synth::truth::Mode::OneArm => duet_ir::Mode::OneArm,
-        duet_synth::truth::Mode::Uncoordinated => duet_ir::Mode::Uncoordinated,
-        duet_synth::truth::Mode::Synchronous => duet_ir::Mode::Synchronous,
-        duet_synth::truth::Mode::Sequential => duet_ir::Mode::Sequential,
-    };
-    Ok(duet_report::Truth {
-        units: truth
-            .units
-            .iter()
-            .map(|unit| duet_report::TruthUnit {
-                start_s: unit.start,
-                end_s: unit.end,
-                mode: mode(unit.mode),
-                right: unit.right.clone(),
-                left: unit.left.clone(),
-            })
-            .collect(),
-        events: truth
-            .events
-            .iter()
-            .map(|event| duet_report::TruthEvent {
-                time_s: event.time,
-                kind: event.kind.clone(),
-                hand: event.hand.map(|hand| match hand {
-                    duet_synth::truth::Side::Right => Side::Right,
-                    duet_synth::truth::Side::Left => Side::Left,
-                }),
-                object: event.object.clone(),
-                on: event.on.clone(),
-            })
-            .collect(),
-    })
+    serde_json::from_slice(&bytes)
+        .map_err(|error| format!("{display}: not a truth file, left out of the report: {error}"))
 }

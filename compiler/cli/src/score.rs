@@ -9,7 +9,7 @@ use duet_synth::score::{parse_timeline, score};
 
 /// Runs `duet score`.
 pub fn run(prediction: &Path, truth: &Path, json: bool) -> Result<(), String> {
-    let read = |path: &Path| -> Result<duet_synth::score::Timeline, String> {
+    let read = |path: &Path| -> Result<duet_synth::score::Segmentation, String> {
         let name = path.display().to_string();
         let text =
             std::fs::read_to_string(path).map_err(|e| format!("{name}: cannot read: {e}"))?;

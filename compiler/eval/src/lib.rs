@@ -8,9 +8,10 @@
 
 pub mod replica;
 
+use duet_ir::timeline::TimelineUnit;
 use duet_ir::{InteractionKind, Node, SampledRecording, SceneGraphs, Side};
 use duet_passes::{AnalysisParams, ConditioningParams, condition, detect_interactions};
-use duet_synth::truth::{Side as TruthSide, Truth};
+use duet_synth::truth::{Truth, Unit};
 use duet_synth::{Demo, Noise, Params};
 
 /// Truth transitions are fuzzy by this much either way (s): frames this close to one are not
@@ -158,15 +159,6 @@ pub fn run_case(case: &Case, params: &AnalysisParams) -> Result<Analysed, String
     })
 }
 
-/// The name the truth uses for what a hand manipulates: an object, or a unity's members joined
-/// by `+` in alphabetical order.
-pub fn node_name(node: Node, graphs: &SceneGraphs, sampled: &SampledRecording) -> String {
-    match node {
-        Node::Hand(side) => side.as_str().to_owned(),
-        Node::Object(_) | Node::Unity(_) => duet_passes::plan::node_name(node, graphs, sampled),
-    }
-}
-
 /// What `side` manipulates at frame `k` according to the graphs.
 pub fn predicted_object(
     graphs: &SceneGraphs,
@@ -179,19 +171,19 @@ pub fn predicted_object(
     graph
         .edges(Node::Hand(side))
         .find(|(_, _, edge)| edge.relation.is_hand_object())
-        .map(|(_, to, _)| node_name(to, graphs, sampled))
+        .map(|(_, to, _)| graphs.node_name(to, sampled))
 }
 
 /// What `side` manipulates at time `t` according to the truth.
-pub fn truth_object(truth: &Truth, side: TruthSide, t: f64) -> Option<String> {
+pub fn truth_object(truth: &Truth, side: Side, t: f64) -> Option<String> {
     let unit = truth
         .units
         .iter()
         .find(|unit| unit.start <= t && t < unit.end)
         .or(truth.units.last())?;
     match side {
-        TruthSide::Right => unit.right.clone(),
-        TruthSide::Left => unit.left.clone(),
+        Side::Right => unit.right.clone(),
+        Side::Left => unit.left.clone(),
     }
 }
 
@@ -204,14 +196,11 @@ pub fn score_scene(analysed: &Analysed) -> SceneScore {
     } = analysed;
     let truth = demo.truth();
     let mut score = SceneScore::default();
-    for (side, truth_side) in [
-        (Side::Right, TruthSide::Right),
-        (Side::Left, TruthSide::Left),
-    ] {
+    for side in Side::BOTH {
         let changes: Vec<f64> = truth
             .units
             .windows(2)
-            .filter(|pair| side_object(&pair[0], truth_side) != side_object(&pair[1], truth_side))
+            .filter(|pair| side_object(&pair[0], side) != side_object(&pair[1], side))
             .map(|pair| pair[1].start)
             .collect();
         for k in 0..sampled.clock.frames {
@@ -223,7 +212,7 @@ pub fn score_scene(analysed: &Analysed) -> SceneScore {
                 continue;
             }
             score.hand_frames += 1;
-            if predicted_object(graphs, sampled, side, k) == truth_object(truth, truth_side, t) {
+            if predicted_object(graphs, sampled, side, k) == truth_object(truth, side, t) {
                 score.hand_frames_correct += 1;
             }
         }
@@ -236,8 +225,8 @@ pub fn score_scene(analysed: &Analysed) -> SceneScore {
             InteractionKind::ObjectObject {
                 object, background, ..
             } => Some((
-                node_name(object, graphs, sampled),
-                sampled.entities[background.index()].name.clone(),
+                graphs.node_name(object, sampled),
+                sampled.entity_name(background).to_owned(),
                 sampled.clock.time(interaction.start),
                 interaction.relative_pose.translation.vector.into(),
             )),
@@ -325,41 +314,25 @@ pub fn score_scene(analysed: &Analysed) -> SceneScore {
     score
 }
 
-fn side_object(unit: &duet_synth::truth::Unit, side: TruthSide) -> Option<&str> {
+fn side_object(unit: &Unit, side: Side) -> Option<&str> {
     match side {
-        TruthSide::Right => unit.right.as_deref(),
-        TruthSide::Left => unit.left.as_deref(),
+        Side::Right => unit.right.as_deref(),
+        Side::Left => unit.left.as_deref(),
     }
 }
 
-/// The compiler's Interaction Units in the truth files' schema (times in seconds, objects by
-/// name), so that `duet_synth::score` compares them with a truth directly.
+/// The compiler's Interaction Units in the truth files' schema, as `duet compile --emit
+/// timeline` writes them (times in seconds rounded as there, objects by name), so that
+/// `duet_synth::score` compares them with a truth directly.
 pub fn units_as_truth(
     coordination: &duet_ir::Coordination,
     graphs: &SceneGraphs,
     sampled: &SampledRecording,
-) -> Vec<duet_synth::truth::Unit> {
-    use duet_synth::truth::Mode as TruthMode;
-    let name = |node: Option<Node>| node.map(|node| node_name(node, graphs, sampled));
-    let last = sampled.clock.frames.saturating_sub(1);
+) -> Vec<Unit> {
     coordination
         .units
         .iter()
-        .map(|unit| duet_synth::truth::Unit {
-            start: sampled.clock.time(unit.start),
-            end: sampled.clock.time(unit.end.min(last)),
-            mode: match unit.mode {
-                duet_ir::Mode::Idle => TruthMode::Idle,
-                duet_ir::Mode::OneArm => TruthMode::OneArm,
-                duet_ir::Mode::Uncoordinated => TruthMode::Uncoordinated,
-                duet_ir::Mode::Synchronous => TruthMode::Synchronous,
-                duet_ir::Mode::Sequential => TruthMode::Sequential,
-            },
-            right: name(unit.right),
-            left: name(unit.left),
-            dominant: name(unit.dominant),
-            reference: name(unit.reference),
-        })
+        .map(|unit| TimelineUnit::new(unit, graphs, sampled).unit)
         .collect()
 }
 
@@ -389,19 +362,16 @@ pub fn score_coordination(analysed: &Analysed) -> duet_synth::score::Score {
             Some(duet_synth::score::ScoredEvent {
                 time: analysed.sampled.clock.time(primitive.frame),
                 kind: kind.to_owned(),
-                hand: Some(match primitive.hand {
-                    Side::Right => TruthSide::Right,
-                    Side::Left => TruthSide::Left,
-                }),
-                object: Some(node_name(
-                    primitive.object,
-                    &analysed.graphs,
-                    &analysed.sampled,
-                )),
+                hand: Some(primitive.hand),
+                object: Some(
+                    analysed
+                        .graphs
+                        .node_name(primitive.object, &analysed.sampled),
+                ),
             })
         })
         .collect();
-    let prediction = duet_synth::score::Timeline {
+    let prediction = duet_synth::score::Segmentation {
         units: units_as_truth(&coordination, &analysed.graphs, &analysed.sampled),
         events: Some(events),
     };
@@ -417,7 +387,7 @@ pub fn score_coordination(analysed: &Analysed) -> duet_synth::score::Score {
             object: Some(event.object.clone()),
         })
         .collect();
-    let truth = duet_synth::score::Timeline {
+    let truth = duet_synth::score::Segmentation {
         units: truth.units.clone(),
         events: Some(truth_events),
     };
@@ -449,15 +419,11 @@ pub fn score_patterns(analysed: &Analysed, params: &duet_passes::PatternParams) 
         .filter(|event| matches!(event.kind.as_str(), "pour" | "stir" | "wipe"))
     {
         score.truth += 1;
-        let side = event.hand.map(|hand| match hand {
-            TruthSide::Right => Side::Right,
-            TruthSide::Left => Side::Left,
-        });
         let matched = recognised.iter().enumerate().position(|(index, found)| {
             !used[index]
                 && found.pattern.as_str() == event.kind
-                && Some(found.hand) == side
-                && node_name(found.object, &analysed.graphs, &analysed.sampled) == event.object
+                && Some(found.hand) == event.hand
+                && analysed.graphs.node_name(found.object, &analysed.sampled) == event.object
                 && event.on.as_deref()
                     == analysed
                         .sampled

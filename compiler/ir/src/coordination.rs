@@ -1,10 +1,13 @@
 //! The coordination IR: the demonstration cut into Interaction Units, each with the
 //! coordination mode of the two hands (the paper's section II-B and II-C).
 
+use serde::{Deserialize, Serialize};
+
 use crate::scene::Node;
 
-/// How the two hands work together during a unit.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+/// How the two hands work together during a unit. Files spell it as [`Mode::as_str`] does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Mode {
     /// Neither hand manipulates anything.
     Idle,
@@ -19,6 +22,15 @@ pub enum Mode {
 }
 
 impl Mode {
+    /// Every mode, in the order of the book's table.
+    pub const ALL: [Mode; 5] = [
+        Mode::Idle,
+        Mode::OneArm,
+        Mode::Uncoordinated,
+        Mode::Synchronous,
+        Mode::Sequential,
+    ];
+
     /// The name used in outputs and truth files.
     pub fn as_str(self) -> &'static str {
         match self {

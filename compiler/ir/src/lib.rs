@@ -11,15 +11,19 @@
 //! nothing else.
 
 pub mod coordination;
+pub mod names;
 pub mod plan;
 pub mod recording;
 pub mod sampled;
 pub mod scene;
+pub mod timeline;
+pub mod truth;
 pub mod validate;
 
 pub use coordination::{
     Action, Arm, Coordination, InteractionUnit, Mode, Pattern, Primitive, Robots,
 };
+pub use names::unity_name;
 pub use plan::{Plan, PlanNode, PlanTree, PortValue, leaf_name, parse_pose_text, pose_text};
 pub use recording::{
     Entity, EntityId, Pose, Recording, RecordingBuilder, Role, SourceFormat, TimeSource, Track,
@@ -32,4 +36,6 @@ pub use scene::{
     Edge, HandGraph, Interaction, InteractionKind, Node, PairSeries, Relation, SceneGraphs,
     SceneRun, Side, Unity, UnityId,
 };
+pub use timeline::Timeline;
+pub use truth::Truth;
 pub use validate::{ValidationError, validate_recording, validate_sampled, validate_scene};

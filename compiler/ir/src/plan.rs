@@ -13,17 +13,9 @@ use nalgebra::{Quaternion, Translation3, UnitQuaternion};
 use crate::Pose;
 
 /// A pose as the catalog's text form, `x;y;z;qx;qy;qz;qw` (metres, unit quaternion), rounded to
-/// a micrometre (and the quaternion to 1e-6), shortest decimal form, no `-0`.
-pub fn pose_text(pose: &Pose) -> String {
-    let t = pose.translation.vector;
-    let q = pose.rotation.quaternion().coords;
-    let fixed = |v: f64| {
-        let rounded = (v * 1e6).round() / 1e6;
-        let rounded = if rounded == 0.0 { 0.0 } else { rounded };
-        format!("{rounded}")
-    };
-    [t.x, t.y, t.z, q.x, q.y, q.z, q.w].map(fixed).join(";")
-}
+/// a micrometre (and the quaternion to 1e-6), shortest decimal form, no `-0`: the runtime's
+/// one definition, which generated plans and the simulator read back.
+pub use duet_stdlib::runtime::pose_text;
 
 /// Reads the text form of [`pose_text`] (seven finite numbers separated by `;`, spaces allowed);
 /// the quaternion is normalised. `None` when it is not one.

@@ -13,12 +13,18 @@ use petgraph::graphmap::DiGraphMap;
 
 use crate::recording::{EntityId, Pose};
 
-/// One of the demonstrator's hands.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+/// One of the demonstrator's hands. Files spell it as [`Side::as_str`] does; a prediction
+/// that `duet score` reads may also name it by the usual entity name (`right_hand`).
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize, serde::Deserialize,
+)]
+#[serde(rename_all = "snake_case")]
 pub enum Side {
     /// The right hand.
+    #[serde(alias = "right_hand")]
     Right,
     /// The left hand.
+    #[serde(alias = "left_hand")]
     Left,
 }
 

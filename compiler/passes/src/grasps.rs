@@ -142,7 +142,7 @@ pub fn retarget_grasps(
             let approach = &coordination.primitives[episode.approach];
             warnings.push(Warning::new(format!(
                 "the grasp of {} by the {} hand at t = {:.2} s is beyond {}'s joint limits at some pose of its episode, at every swing up to ±{}°",
-                crate::plan::node_name(approach.object, scene, sampled),
+                scene.node_name(approach.object, sampled),
                 episode.hand.as_str(),
                 sampled.clock.time(approach.frame),
                 episode.arm.as_str(),
@@ -219,7 +219,7 @@ pub fn retarget_grasps(
                     format!(
                         "the {} hand's grasp of {}",
                         episode.hand.as_str(),
-                        crate::plan::node_name(approach.object, scene, sampled)
+                        scene.node_name(approach.object, sampled)
                     )
                 };
                 warnings.push(Warning::new(format!(

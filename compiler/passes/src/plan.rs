@@ -26,22 +26,6 @@ use duet_ir::{
 
 use crate::coordination::members;
 
-/// The name of a node for plans and blackboard keys: an object's name, or a unity's members
-/// joined by `+` in alphabetical order.
-pub fn node_name(node: Node, scene: &SceneGraphs, sampled: &SampledRecording) -> String {
-    let mut names: Vec<&str> = members(node, scene)
-        .iter()
-        .map(|id| {
-            sampled
-                .entities
-                .get(id.index())
-                .map_or("(unknown)", |entity| entity.name.as_str())
-        })
-        .collect();
-    names.sort_unstable();
-    names.join("+")
-}
-
 struct Lowering<'a> {
     scene: &'a SceneGraphs,
     sampled: &'a SampledRecording,
@@ -56,7 +40,7 @@ struct Lowering<'a> {
 
 impl Lowering<'_> {
     fn name(&self, node: Node) -> String {
-        node_name(node, self.scene, self.sampled)
+        self.scene.node_name(node, self.sampled)
     }
 
     /// The blackboard key of an object's pose: its name with everything but letters, digits and

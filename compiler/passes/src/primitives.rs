@@ -695,7 +695,7 @@ pub fn allocate_arms(
                 warnings.push(Warning::new(format!(
                     "{} of {} by the {} hand at t = {:.2} s is {:.3} m from {}'s base, beyond its reach of {} m, and the other arm cannot take it over",
                     p.action.as_str(),
-                    crate::plan::node_name(p.object, scene, sampled),
+                    scene.node_name(p.object, sampled),
                     side.as_str(),
                     p.frame as f64 / sampled.clock.rate_hz,
                     distance,

@@ -22,16 +22,11 @@ pub fn representative_frame(unit: &InteractionUnit) -> usize {
 /// unity's members joined by `+`.
 pub fn node_label(node: Node, scene: &SceneGraphs, sampled: &SampledRecording) -> String {
     match node {
-        Node::Hand(side) => {
-            let entity = scene
-                .hand(side)
-                .and_then(|id| sampled.entities.get(id.index()));
-            match entity {
-                Some(entity) => format!("{} hand\n{}", side.as_str(), entity.name),
-                None => format!("{} hand", side.as_str()),
-            }
-        }
-        Node::Object(_) | Node::Unity(_) => duet_passes::plan::node_name(node, scene, sampled),
+        Node::Hand(side) => match scene.hand_name(side, sampled) {
+            Some(entity) => format!("{} hand\n{entity}", side.as_str()),
+            None => format!("{} hand", side.as_str()),
+        },
+        Node::Object(_) | Node::Unity(_) => scene.node_name(node, sampled),
     }
 }
 

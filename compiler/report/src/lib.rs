@@ -25,7 +25,7 @@ mod timeline;
 
 use duet_ir::{
     Action, Coordination, EntityId, InteractionKind, Mode, Node, Plan, Role, SampledRecording,
-    SceneGraphs, Side, Warning,
+    SceneGraphs, Side, Truth, Warning,
 };
 use duet_passes::{AnalysisParams, PlanParams};
 
@@ -35,45 +35,6 @@ pub use text::{dot as escape_dot, xml as escape_xml};
 use plot::{Chart, Line, Shade, Threshold};
 use text::{num, xml};
 use timeline::{Marker, Row, Segment};
-
-/// One unit of a ground-truth file.
-#[derive(Debug, Clone, PartialEq)]
-pub struct TruthUnit {
-    /// Start (s).
-    pub start_s: f64,
-    /// End (s).
-    pub end_s: f64,
-    /// The true mode.
-    pub mode: Mode,
-    /// What the right hand manipulates.
-    pub right: Option<String>,
-    /// What the left hand manipulates.
-    pub left: Option<String>,
-}
-
-/// One event of a ground-truth file.
-#[derive(Debug, Clone, PartialEq)]
-pub struct TruthEvent {
-    /// Time (s).
-    pub time_s: f64,
-    /// `grasp`, `release`, `place`, … (only these three are drawn).
-    pub kind: String,
-    /// The hand.
-    pub hand: Option<Side>,
-    /// The object.
-    pub object: String,
-    /// What it is placed on.
-    pub on: Option<String>,
-}
-
-/// The ground truth of a synthetic demonstration.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct Truth {
-    /// Units tiling the recording.
-    pub units: Vec<TruthUnit>,
-    /// Events.
-    pub events: Vec<TruthEvent>,
-}
 
 /// Everything a report shows.
 #[derive(Debug, Clone, Copy)]
@@ -137,20 +98,11 @@ struct Page<'a> {
 
 impl Page<'_> {
     fn name(&self, node: Node) -> String {
-        match node {
-            Node::Hand(side) => format!("{} hand", side.as_str()),
-            Node::Object(_) | Node::Unity(_) => {
-                duet_passes::plan::node_name(node, self.report.scene, self.report.sampled)
-            }
-        }
+        self.report.scene.node_name(node, self.report.sampled)
     }
 
     fn entity(&self, id: EntityId) -> String {
-        self.report
-            .sampled
-            .entities
-            .get(id.index())
-            .map_or_else(|| "(unknown)".to_owned(), |entity| entity.name.clone())
+        self.report.sampled.entity_name(id).to_owned()
     }
 
     fn time(&self, frame: usize) -> f64 {
@@ -170,7 +122,7 @@ impl Page<'_> {
             self.report.scene.interactions.len(),
             coordination.units.len(),
         ));
-        let counts: Vec<String> = timeline::MODES
+        let counts: Vec<String> = Mode::ALL
             .iter()
             .filter_map(|&mode| {
                 let count = coordination
@@ -338,14 +290,14 @@ impl Page<'_> {
                     .units
                     .iter()
                     .map(|unit| Segment {
-                        start_s: unit.start_s,
-                        end_s: unit.end_s,
+                        start_s: unit.start,
+                        end_s: unit.end,
                         mode: unit.mode,
                         label: unit.mode.as_str().replace('_', " "),
                         title: format!(
                             "truth: {} s to {} s, {}",
-                            num(unit.start_s, 2),
-                            num(unit.end_s, 2),
+                            num(unit.start, 2),
+                            num(unit.end, 2),
                             unit.mode.as_str()
                         ),
                     })
@@ -370,13 +322,13 @@ impl Page<'_> {
                             .as_ref()
                             .map_or(String::new(), |on| format!(" on {on}"));
                         Some((
-                            event.time_s,
+                            event.time,
                             marker,
                             format!(
                                 "truth: {} {}{on} at {} s",
                                 marker.as_str(),
                                 event.object,
-                                num(event.time_s, 2)
+                                num(event.time, 2)
                             ),
                         ))
                     })
@@ -392,14 +344,14 @@ impl Page<'_> {
                                 Side::Left => unit.left.as_ref(),
                             }?;
                             Some(Segment {
-                                start_s: unit.start_s,
-                                end_s: unit.end_s,
+                                start_s: unit.start,
+                                end_s: unit.end,
                                 mode: unit.mode,
                                 label: held.clone(),
                                 title: format!(
                                     "truth: {} s to {} s, {}: {held}",
-                                    num(unit.start_s, 2),
-                                    num(unit.end_s, 2),
+                                    num(unit.start, 2),
+                                    num(unit.end, 2),
                                     unit.mode.as_str()
                                 ),
                             })
@@ -417,7 +369,7 @@ impl Page<'_> {
             .map(|unit| self.time(unit.start))
             .collect();
         out.push_str("<p class=\"legend\">");
-        for mode in timeline::MODES {
+        for mode in Mode::ALL {
             out.push_str(&format!(
                 "<span class=\"key {}\"></span>{} ",
                 timeline::mode_class(mode),
@@ -867,8 +819,8 @@ pub fn html(report: &Report) -> String {
     let mut duration = sampled.clock.frames as f64 / sampled.clock.rate_hz;
     if let Some(truth) = report.truth {
         for unit in &truth.units {
-            if unit.end_s.is_finite() && unit.end_s < 1e7 {
-                duration = duration.max(unit.end_s);
+            if unit.end.is_finite() && unit.end < 1e7 {
+                duration = duration.max(unit.end);
             }
         }
     }

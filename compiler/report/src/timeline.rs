@@ -22,15 +22,6 @@ pub fn mode_class(mode: Mode) -> &'static str {
     }
 }
 
-/// Every mode, in the order of the book's table.
-pub const MODES: [Mode; 5] = [
-    Mode::Idle,
-    Mode::OneArm,
-    Mode::Uncoordinated,
-    Mode::Synchronous,
-    Mode::Sequential,
-];
-
 /// A marked instant.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Marker {

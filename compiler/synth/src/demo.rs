@@ -12,7 +12,7 @@ use crate::random::{Random, Stream};
 use crate::scenarios;
 use crate::script::{LEFT, RIGHT, Script};
 use crate::sim::{self, Hold, On, World};
-use crate::truth::{Event, HandNames, Side, Truth, derive_units, round};
+use crate::truth::{Event, Hands, Side, Truth, derive_units, round};
 
 /// Event kinds in the order they happen at one instant.
 const KIND_ORDER: [&str; 10] = [
@@ -214,7 +214,7 @@ pub fn generate(params: &Params) -> Result<Demo, SynthError> {
             scenario: params.scenario.clone(),
             rate_hz: params.rate_hz,
             noise: params.noise.as_str().to_owned(),
-            hands: HandNames {
+            hands: Hands {
                 right: HAND_NAMES[0].to_owned(),
                 left: HAND_NAMES[1].to_owned(),
             },

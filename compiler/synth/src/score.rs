@@ -15,10 +15,11 @@
 
 use std::fmt::Write as _;
 
-use serde::Serialize;
-use serde_json::Value;
+use duet_ir::timeline::{ActionName, TimelinePrimitive, Unit};
+use duet_ir::truth::Event;
+use serde::{Deserialize, Serialize};
 
-use crate::truth::{Mode, Side, Unit, collapsed};
+use crate::truth::{Mode, Side, collapsed};
 
 /// Half-width of the window around truth boundaries that frame accuracy ignores, seconds.
 pub const BOUNDARY_MARGIN_S: f64 = 0.25;
@@ -54,150 +55,96 @@ pub struct ScoredEvent {
     pub object: Option<String>,
 }
 
-/// The units and events of a truth file or a prediction.
+/// The units and events of a truth file or a prediction: what is scored.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Timeline {
+pub struct Segmentation {
     /// Units in time order.
     pub units: Vec<Unit>,
     /// Scored events (`None` when the file has neither `events` nor `primitives`).
     pub events: Option<Vec<ScoredEvent>>,
 }
 
+/// What the scorer reads of a file: a truth file's units and events, or a compiler timeline's
+/// units and primitives (other keys are left alone).
+#[derive(Deserialize)]
+struct ScoredFile {
+    units: Vec<Unit>,
+    events: Option<Vec<Event>>,
+    primitives: Option<Vec<TimelinePrimitive>>,
+}
+
 const TIMELINE: &str = "a JSON object with \"units\": [{\"start\", \"end\", \"mode\", \"right\", \"left\", \"dominant\", \"reference\"}, …] (a truth file or a `duet compile --emit timeline` output)";
 
 /// Parses a truth file or a prediction.
-pub fn parse_timeline(file: &str, text: &str) -> Result<Timeline, ScoreError> {
+pub fn parse_timeline(file: &str, text: &str) -> Result<Segmentation, ScoreError> {
     let error = |message: String, expected: &str| ScoreError {
         file: file.to_owned(),
         message,
         expected: expected.to_owned(),
     };
-    let value: Value = serde_json::from_str(text).map_err(|e| {
+    let parsed: ScoredFile = serde_json::from_str(text).map_err(|e| {
+        let what = if e.is_data() {
+            "not a timeline"
+        } else {
+            "not JSON"
+        };
         error(
-            format!("line {} column {}: not JSON ({e})", e.line(), e.column()),
+            format!("line {} column {}: {what} ({e})", e.line(), e.column()),
             TIMELINE,
         )
     })?;
-    let Some(object) = value.as_object() else {
-        return Err(error("the file is not a JSON object".into(), TIMELINE));
-    };
-    let Some(units) = object.get("units").and_then(Value::as_array) else {
-        return Err(error("there is no \"units\" array".into(), TIMELINE));
-    };
-    let mut parsed = Vec::with_capacity(units.len());
+    let mut units = parsed.units;
     for (index, unit) in units.iter().enumerate() {
-        let number = |key: &str| -> Result<f64, ScoreError> {
-            unit.get(key)
-                .and_then(Value::as_f64)
-                .filter(|v| v.is_finite())
-                .ok_or_else(|| {
-                    error(
-                        format!("units[{index}] has no number \"{key}\""),
-                        "\"start\" and \"end\" in seconds",
-                    )
-                })
-        };
-        let name = |key: &str| unit.get(key).and_then(Value::as_str).map(str::to_owned);
-        let start = number("start")?;
-        let end = number("end")?;
-        if end < start {
+        if unit.end < unit.start {
             return Err(error(
-                format!("units[{index}] ends at {end}, before its start {start}"),
+                format!(
+                    "units[{index}] ends at {}, before its start {}",
+                    unit.end, unit.start
+                ),
                 "units with start ≤ end",
             ));
         }
-        let mode_text = unit.get("mode").and_then(Value::as_str).unwrap_or("");
-        let mode = Mode::ALL
-            .into_iter()
-            .find(|mode| mode.as_str() == mode_text)
-            .ok_or_else(|| {
-                error(
-                    format!("units[{index}] has the mode '{mode_text}'"),
-                    "one of idle, one_arm, uncoordinated, synchronous, sequential",
-                )
-            })?;
-        parsed.push(Unit {
-            start,
-            end,
-            mode,
-            right: name("right"),
-            left: name("left"),
-            dominant: name("dominant"),
-            reference: name("reference"),
-        });
     }
-    parsed.sort_by(|a, b| a.start.total_cmp(&b.start));
+    units.sort_by(|a, b| a.start.total_cmp(&b.start));
 
-    let hand_of = |item: &Value| match item.get("hand").and_then(Value::as_str) {
-        Some("right") | Some("right_hand") => Some(Side::Right),
-        Some("left") | Some("left_hand") => Some(Side::Left),
-        _ => None,
-    };
-    let events = if let Some(events) = object.get("events").and_then(Value::as_array) {
-        let mut out = Vec::new();
-        for (index, event) in events.iter().enumerate() {
-            let kind = event.get("kind").and_then(Value::as_str).unwrap_or("");
-            if !SCORED_KINDS.contains(&kind) {
-                continue;
-            }
-            let time = event.get("time").and_then(Value::as_f64).ok_or_else(|| {
-                error(
-                    format!("events[{index}] has no number \"time\""),
-                    "events with a \"time\" in seconds",
-                )
-            })?;
-            out.push(ScoredEvent {
-                time,
-                kind: kind.to_owned(),
-                hand: hand_of(event),
-                object: event
-                    .get("object")
-                    .and_then(Value::as_str)
-                    .map(str::to_owned),
-            });
-        }
-        Some(out)
-    } else if let Some(primitives) = object.get("primitives").and_then(Value::as_array) {
-        let mut out = Vec::new();
-        for (index, primitive) in primitives.iter().enumerate() {
-            let action = primitive
-                .get("action")
-                .and_then(Value::as_str)
-                .unwrap_or("");
-            let has_target = primitive.get("target").is_some_and(|t| !t.is_null());
-            let kind = match action {
-                "grasp" => "grasp",
-                "release" => "release",
-                "move" if has_target => "place",
-                _ => continue,
-            };
-            let time = primitive
-                .get("time")
-                .and_then(Value::as_f64)
-                .ok_or_else(|| {
-                    error(
-                        format!("primitives[{index}] has no number \"time\""),
-                        "primitives with a \"time\" in seconds",
-                    )
-                })?;
-            out.push(ScoredEvent {
-                time,
-                kind: kind.to_owned(),
-                hand: hand_of(primitive),
-                object: primitive
-                    .get("object")
-                    .and_then(Value::as_str)
-                    .map(str::to_owned),
-            });
-        }
-        Some(out)
+    let events = if let Some(events) = parsed.events {
+        Some(
+            events
+                .into_iter()
+                .filter(|event| SCORED_KINDS.contains(&event.kind.as_str()))
+                .map(|event| ScoredEvent {
+                    time: event.time,
+                    kind: event.kind,
+                    hand: event.hand,
+                    object: Some(event.object),
+                })
+                .collect(),
+        )
     } else {
-        None
+        parsed.primitives.map(|primitives| {
+            primitives
+                .into_iter()
+                .filter_map(|primitive| {
+                    let kind = match primitive.action {
+                        ActionName::Grasp => "grasp",
+                        ActionName::Release => "release",
+                        ActionName::Move if primitive.target.is_some() => "place",
+                        ActionName::Move
+                        | ActionName::Place
+                        | ActionName::KeepGrasp
+                        | ActionName::MotionPattern => return None,
+                    };
+                    Some(ScoredEvent {
+                        time: primitive.time,
+                        kind: kind.to_owned(),
+                        hand: Some(primitive.hand),
+                        object: Some(primitive.object),
+                    })
+                })
+                .collect()
+        })
     };
-    Ok(Timeline {
-        units: parsed,
-        events,
-    })
+    Ok(Segmentation { units, events })
 }
 
 /// Agreement of dominant and reference objects over the sequential truth units.
@@ -256,7 +203,7 @@ fn mode_at(units: &[Unit], t: f64) -> Option<Mode> {
 }
 
 /// Scores `prediction` against `truth`.
-pub fn score(prediction: &Timeline, truth: &Timeline) -> Score {
+pub fn score(prediction: &Segmentation, truth: &Segmentation) -> Score {
     let start = truth.units.first().map_or(0.0, |unit| unit.start);
     let end = truth.units.last().map_or(0.0, |unit| unit.end);
     let boundaries: Vec<f64> = truth.units.iter().skip(1).map(|unit| unit.start).collect();
@@ -458,8 +405,11 @@ mod tests {
         let prediction = parse_timeline(
             "p.json",
             r#"{"units":[{"start":0,"end":6,"mode":"one_arm","left":"pan"}],
-                "primitives":[{"time":1.2,"action":"grasp","hand":"left","object":"pan"},
-                              {"time":1.0,"action":"move","hand":"left","object":"pan","target":null}]}"#,
+                "primitives":[
+                  {"unit":0,"time":1.2,"mode":"one_arm","action":"grasp","hand":"left","arm":"arm_y",
+                   "object":"pan","target":null,"pose":[0,0,0,0,0,0,1]},
+                  {"unit":0,"time":1.0,"mode":"one_arm","action":"move","hand":"left","arm":null,
+                   "object":"pan","target":null,"pose":[0,0,0,0,0,0,1]}]}"#,
         )
         .unwrap();
         let result = score(&prediction, &truth);
@@ -473,14 +423,80 @@ mod tests {
     #[test]
     fn bad_files_say_what_was_expected() {
         let error = parse_timeline("p.json", "{\"unit\":[]}").unwrap_err();
-        assert_eq!(
-            error.to_string().split(';').next(),
-            Some("p.json: there is no \"units\" array")
+        assert!(
+            error.to_string().contains("missing field `units`"),
+            "{error}"
         );
         let error = parse_timeline("p.json", r#"{"units":[{"start":0,"end":1,"mode":"both"}]}"#)
             .unwrap_err();
-        assert!(error.to_string().contains("units[0] has the mode 'both'"));
+        assert!(
+            error.to_string().contains("unknown variant `both`"),
+            "{error}"
+        );
+        let error = parse_timeline("p.json", r#"{"units":[{"start":2,"end":1,"mode":"idle"}]}"#)
+            .unwrap_err();
+        assert!(
+            error
+                .to_string()
+                .contains("units[0] ends at 1, before its start 2"),
+            "{error}"
+        );
         let error = parse_timeline("p.json", "[1,").unwrap_err();
         assert!(error.to_string().starts_with("p.json: line 1 column"));
+    }
+
+    #[test]
+    fn a_compiled_timeline_is_read_with_its_own_types() {
+        use duet_ir::timeline::{Hands, Timeline, TimelineUnit};
+        let unit = |start: f64, end: f64, mode: Mode, left: Option<&str>| TimelineUnit {
+            unit: Unit {
+                start,
+                end,
+                mode,
+                right: None,
+                left: left.map(str::to_owned),
+                dominant: None,
+                reference: None,
+            },
+            handover_from: None,
+        };
+        let primitive = |time: f64, action: ActionName, target: Option<&str>| TimelinePrimitive {
+            unit: 1,
+            time,
+            mode: Mode::OneArm,
+            action,
+            hand: Side::Left,
+            arm: None,
+            object: "pan".into(),
+            target: target.map(str::to_owned),
+            pose: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0],
+        };
+        let timeline = Timeline {
+            source: "demo.csv".into(),
+            duration_s: 6.0,
+            hands: Hands {
+                right: None,
+                left: Some("left_hand".into()),
+            },
+            units: vec![
+                unit(0.0, 1.0, Mode::Idle, None),
+                unit(1.0, 6.0, Mode::OneArm, Some("pan")),
+            ],
+            primitives: vec![
+                primitive(1.0, ActionName::Grasp, None),
+                primitive(2.0, ActionName::Move, Some("cooker")),
+                primitive(2.5, ActionName::KeepGrasp, None),
+            ],
+        };
+        let read = parse_timeline("p.json", &timeline.to_json()).unwrap();
+        assert_eq!(read.units.len(), 2);
+        assert_eq!(read.units[1], timeline.units[1].unit);
+        let kinds: Vec<&str> = read
+            .events
+            .iter()
+            .flatten()
+            .map(|event| event.kind.as_str())
+            .collect();
+        assert_eq!(kinds, ["grasp", "place"]);
     }
 }

@@ -18,140 +18,15 @@
 //!    moving object, reference: the other); else `uncoordinated`.
 //! 5. Units are the maximal runs of equal (mode, right, left, dominant, reference); they tile
 //!    `[0, duration]`.
+//!
+//! The truth file's types are the IR's ([`duet_ir::truth`], with the timeline's units and the
+//! IR's modes and sides), re-exported here.
 
 use std::collections::{BTreeMap, BTreeSet};
-use std::fmt::Write as _;
 
-use serde::{Deserialize, Serialize};
-
-/// A coordination mode.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Mode {
-    /// No hand manipulates anything.
-    Idle,
-    /// Exactly one hand manipulates.
-    OneArm,
-    /// Both hands manipulate unrelated objects.
-    Uncoordinated,
-    /// Both hands manipulate the same object or unity.
-    Synchronous,
-    /// One hand's object interacts with the other hand's.
-    Sequential,
-}
-
-impl Mode {
-    /// The name used in files and text.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Mode::Idle => "idle",
-            Mode::OneArm => "one_arm",
-            Mode::Uncoordinated => "uncoordinated",
-            Mode::Synchronous => "synchronous",
-            Mode::Sequential => "sequential",
-        }
-    }
-
-    /// Every mode, in the order of the book's table.
-    pub const ALL: [Mode; 5] = [
-        Mode::Idle,
-        Mode::OneArm,
-        Mode::Uncoordinated,
-        Mode::Synchronous,
-        Mode::Sequential,
-    ];
-}
-
-/// A hand, as truth files name it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Side {
-    /// The right hand.
-    Right,
-    /// The left hand.
-    Left,
-}
-
-impl Side {
-    /// `right` or `left`.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Side::Right => "right",
-            Side::Left => "left",
-        }
-    }
-
-    /// The other hand.
-    pub fn other(self) -> Side {
-        match self {
-            Side::Right => Side::Left,
-            Side::Left => Side::Right,
-        }
-    }
-}
-
-/// One interaction unit: a time span with one coordination mode.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Unit {
-    /// Start, seconds.
-    pub start: f64,
-    /// End, seconds.
-    pub end: f64,
-    /// The coordination mode.
-    pub mode: Mode,
-    /// What the right hand manipulates (an object or a unity `a+b`).
-    pub right: Option<String>,
-    /// What the left hand manipulates.
-    pub left: Option<String>,
-    /// Sequential units: the dominant (moving) object or unity.
-    pub dominant: Option<String>,
-    /// Sequential units: the reference object or unity.
-    pub reference: Option<String>,
-}
-
-/// One event of the demonstration.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Event {
-    /// Seconds.
-    pub time: f64,
-    /// `grasp`, `release`, `place`, `approach`, `leave`, `pour`, `stir`, `wipe`, `drink` or
-    /// `assemble`.
-    pub kind: String,
-    /// The hand.
-    pub hand: Option<Side>,
-    /// The object.
-    pub object: String,
-    /// The other object (`place`: what it stands on, `table` for the table).
-    pub on: Option<String>,
-}
-
-/// The entity names of the hands.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct HandNames {
-    /// The right hand's entity.
-    pub right: String,
-    /// The left hand's entity.
-    pub left: String,
-}
-
-/// A `<stem>.truth.json` file.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Truth {
-    /// Scenario name.
-    pub scenario: String,
-    /// Frame rate of the recording.
-    pub rate_hz: f64,
-    /// Noise profile.
-    pub noise: String,
-    /// Entity names of the hands.
-    pub hands: HandNames,
-    /// Units tiling `[0, duration]`.
-    pub units: Vec<Unit>,
-    /// Events, in time order.
-    pub events: Vec<Event>,
-    /// Each object's true pose at the end: `[x, y, z, qx, qy, qz, qw]`.
-    pub final_poses: BTreeMap<String, [f64; 7]>,
-}
+pub use duet_ir::timeline::{Hands, Unit, round};
+pub use duet_ir::truth::{Event, Truth};
+pub use duet_ir::{Mode, Side};
 
 /// Derives the units from the events (the truth rules in the module documentation).
 ///
@@ -268,9 +143,9 @@ fn unity(
     }
 }
 
-/// A unity's name: its members joined by `+` in alphabetical order.
-pub fn unity_name(members: &BTreeSet<String>) -> String {
-    members.iter().cloned().collect::<Vec<_>>().join("+")
+/// A unity's name (the IR's one spelling of it).
+fn unity_name(members: &BTreeSet<String>) -> String {
+    duet_ir::unity_name(members.iter().map(String::as_str))
 }
 
 fn classify(
@@ -342,58 +217,6 @@ pub fn collapsed(units: &[Unit]) -> Vec<Mode> {
         }
     }
     out.into_iter().map(|(mode, _)| mode).collect()
-}
-
-/// Rounds to `digits` decimals, without a negative zero.
-pub fn round(value: f64, digits: i32) -> f64 {
-    let scale = 10f64.powi(digits);
-    let rounded = (value * scale).round() / scale;
-    if rounded == 0.0 { 0.0 } else { rounded }
-}
-
-impl Truth {
-    /// The truth file's text: one unit, event or final pose per line, keys in schema order.
-    pub fn to_json(&self) -> String {
-        let line = |value: &dyn erased::Json| value.json();
-        let mut out = String::new();
-        let _ = write!(
-            out,
-            "{{\"scenario\":{},\"rate_hz\":{},\"noise\":{},\"hands\":{},\n \"units\":[",
-            line(&self.scenario),
-            line(&self.rate_hz),
-            line(&self.noise),
-            line(&self.hands),
-        );
-        for (index, unit) in self.units.iter().enumerate() {
-            let separator = if index == 0 { "" } else { "," };
-            let _ = write!(out, "{separator}\n  {}", line(unit));
-        }
-        out.push_str("],\n \"events\":[");
-        for (index, event) in self.events.iter().enumerate() {
-            let separator = if index == 0 { "" } else { "," };
-            let _ = write!(out, "{separator}\n  {}", line(event));
-        }
-        out.push_str("],\n \"final_poses\":{");
-        for (index, (name, pose)) in self.final_poses.iter().enumerate() {
-            let separator = if index == 0 { "" } else { "," };
-            let _ = write!(out, "{separator}\n  {}:{}", line(name), line(pose));
-        }
-        out.push_str("}}\n");
-        out
-    }
-}
-
-mod erased {
-    /// Anything serde can write as one line of JSON.
-    pub trait Json {
-        fn json(&self) -> String;
-    }
-
-    impl<T: serde::Serialize> Json for T {
-        fn json(&self) -> String {
-            serde_json::to_string(self).unwrap_or_else(|_| "null".into())
-        }
-    }
 }
 
 #[cfg(test)]

@@ -10,7 +10,7 @@
 //! ```
 //! `DUET_EVAL_SPURIOUS=1` lists every missed placement and spurious object–object interaction.
 
-use duet_eval::{Analysed, Case, SceneScore, node_name, run_case, score_scene, sweep_at};
+use duet_eval::{Analysed, Case, SceneScore, run_case, score_scene, sweep_at};
 use duet_passes::AnalysisParams;
 
 fn main() {
@@ -500,7 +500,7 @@ fn print_debug(label: &str, analysed: &Analysed) {
     }
     let time = |k: usize| analysed.sampled.clock.time(k);
     for interaction in &analysed.graphs.interactions {
-        let name = |node| node_name(node, &analysed.graphs, &analysed.sampled);
+        let name = |node| analysed.graphs.node_name(node, &analysed.sampled);
         let what = match interaction.kind {
             duet_ir::InteractionKind::HandObject { hand, object } => {
                 format!("{} -> {}", hand.as_str(), name(object))
