@@ -850,7 +850,11 @@ fn the_books_catalog_chapter_is_the_catalog() {
 fn the_books_parameters_chapter_is_the_registry() {
     let run = duet(&["parameters"]);
     assert_eq!(run.status, 0, "{}", run.stderr);
-    assert!(run.stdout.contains("| `window_s` | s | `0.5` |"), "{}", run.stdout);
+    assert!(
+        run.stdout.contains("| `window_s` | s | `0.5` |"),
+        "{}",
+        run.stdout
+    );
     assert!(run.stdout.contains("## runtime"), "{}", run.stdout);
     let chapter =
         std::fs::read_to_string(root().join("book/src/parameters.md")).expect("the chapter");

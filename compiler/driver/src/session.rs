@@ -386,7 +386,7 @@ impl Session {
                 Code::EndsHolding,
                 &self.source,
                 Place::Entity {
-                    name: hand_or_object_name(held.object, scene, sampled),
+                    name: scene.node_name(held.object, sampled),
                     time_s: Some(sampled.clock.time(held.since)),
                 },
                 format!(
@@ -485,18 +485,6 @@ pub fn still_held(coordination: &Coordination) -> Vec<StillHeld> {
             })
         })
         .collect()
-}
-
-/// A node's name as diagnostics give it: the hand's entity, an object's name, or a unity's
-/// members joined by `+`.
-fn hand_or_object_name(node: Node, scene: &SceneGraphs, sampled: &SampledRecording) -> String {
-    match node {
-        Node::Hand(side) => scene.hand(side).map_or_else(
-            || side.as_str().to_owned(),
-            |id| sampled.entities[id.index()].name.clone(),
-        ),
-        Node::Object(_) | Node::Unity(_) => duet_passes::plan::node_name(node, scene, sampled),
-    }
 }
 
 /// The manifest's `[robots]` table as base poses: both arms or neither.
