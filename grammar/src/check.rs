@@ -10,7 +10,7 @@ use std::collections::{BTreeMap, BTreeSet};
 
 use codespan_reporting::diagnostic::{Diagnostic, Label};
 use duet_ir::{Plan, PlanNode, PlanTree, PortValue};
-use duet_stdlib::catalog::{self, Direction, PortType};
+use duet_stdlib::catalog::{self, Direction, NodeId, PortType, port};
 
 use crate::ast::{self, Body, Item, NodeKind, Span};
 use crate::lower::{Ctx, Def, Library, Lowerer, error, suggest};
@@ -607,22 +607,26 @@ impl Flow<'_> {
     }
 
     fn holds(&mut self, id: &str, ports: &[(String, PortValue)], at: (FileId, Span)) {
-        let (Some(arm), Some(object)) = (literal(ports, "arm"), literal(ports, "object")) else {
+        let (Some(arm), Some(object)) = (literal(ports, port::ARM), literal(ports, port::OBJECT))
+        else {
+            return;
+        };
+        let Some(which) = NodeId::parse(id) else {
             return;
         };
         let key = (arm.to_owned(), object.to_owned());
         let word = crate::print::word(object);
-        match id {
-            "Grasp" => {
+        match which {
+            NodeId::Grasp => {
                 self.holding.insert(key);
             }
-            "Release" | "KeepGrasp" if !self.holding.contains(&key) => {
+            NodeId::Release | NodeId::KeepGrasp if !self.holding.contains(&key) => {
                 let holder = self
                     .holding
                     .iter()
                     .find(|(_, held)| held == object)
                     .map(|(holder, _)| holder.clone());
-                let (message, label) = if id == "Release" {
+                let (message, label) = if which == NodeId::Release {
                     (
                         format!("{arm} releases {word}, which it does not hold"),
                         "released here",
@@ -639,14 +643,21 @@ impl Flow<'_> {
                 };
                 self.diagnostics
                     .push(error(at.0, at.1, message, label, help));
-                if id == "Release" {
+                if which == NodeId::Release {
                     self.holding.remove(&key);
                 }
             }
-            "Release" => {
+            NodeId::Release => {
                 self.holding.remove(&key);
             }
-            _ => {}
+            // Neither takes nor lets go of a grasp.
+            NodeId::KeepGrasp
+            | NodeId::DetectObject
+            | NodeId::AtPose
+            | NodeId::ExecuteTrajectory
+            | NodeId::ExecCoordinatedTrajectory
+            | NodeId::ObjectAt
+            | NodeId::MotionPattern => {}
         }
     }
 

@@ -14,7 +14,7 @@ use std::collections::{BTreeMap, BTreeSet};
 
 use codespan_reporting::diagnostic::{Diagnostic, Label};
 use duet_ir::{Plan, PlanNode, PlanTree, PortValue};
-use duet_stdlib::catalog::{self, Direction, PortType};
+use duet_stdlib::catalog::{self, Direction, NodeId, PortType, port};
 
 use crate::FileId;
 use crate::ast::{self, Block, Body, Node, NodeKind, Role, Span, Value, ValueKind};
@@ -526,9 +526,9 @@ impl<'l> Lowerer<'l> {
                 let children = self.block(body, &inner);
                 let grasped = children.iter().any(|child| {
                     matches!(child, PlanNode::Leaf { id, ports, .. }
-                        if id == "Grasp"
-                            && port(ports, "arm") == Some(&to.text)
-                            && port(ports, "object") == Some(&object_text))
+                        if NodeId::parse(id) == Some(NodeId::Grasp)
+                            && port(ports, port::ARM) == Some(&to.text)
+                            && port(ports, port::OBJECT) == Some(&object_text))
                 });
                 if !grasped && !body.nodes.is_empty() {
                     self.err(
@@ -1042,16 +1042,19 @@ impl<'l> Lowerer<'l> {
             }
             ports.push((port.name.to_owned(), value));
         }
-        if node.ports.iter().any(|port| port.name == "arm")
-            && !ports.iter().any(|(name, _)| name == "arm")
+        if node.port(port::ARM).is_some()
+            && !ports.iter().any(|(name, _)| name == port::ARM)
             && let Some(scope) = &ctx.scope
         {
-            ports.insert(0, ("arm".to_owned(), PortValue::Literal(scope.arm.clone())));
+            ports.insert(
+                0,
+                (port::ARM.to_owned(), PortValue::Literal(scope.arm.clone())),
+            );
         }
         self.check_scope(ctx, &arms);
         for port in node.ports {
             if port.default.is_none() && !ports.iter().any(|(name, _)| name == port.name) {
-                let help = if port.name == "arm" {
+                let help = if port.name == port::ARM {
                     "give `arm: arm_x` (or arm_y), or put the node in an arm's block like `one_arm arm_x { … }`".to_owned()
                 } else {
                     format!("add `{}: …` ({})", port.name, port.description)
@@ -1126,16 +1129,19 @@ impl<'l> Lowerer<'l> {
         if def
             .params
             .iter()
-            .any(|(name, ty)| name == "arm" && *ty == ParamType::Port(PortType::Arm))
-            && !args.iter().any(|(name, _)| name == "arm")
+            .any(|(name, ty)| name == port::ARM && *ty == ParamType::Port(PortType::Arm))
+            && !args.iter().any(|(name, _)| name == port::ARM)
             && let Some(scope) = &ctx.scope
         {
-            args.insert(0, ("arm".to_owned(), PortValue::Literal(scope.arm.clone())));
+            args.insert(
+                0,
+                (port::ARM.to_owned(), PortValue::Literal(scope.arm.clone())),
+            );
         }
         self.check_scope(ctx, &arms);
         for (param, ty) in &def.params {
             if !args.iter().any(|(name, _)| name == param) {
-                let help = if param == "arm" {
+                let help = if param == port::ARM {
                     "give `arm: arm_x` (or arm_y), or call it in an arm's block like `one_arm arm_x { … }`".to_owned()
                 } else {
                     format!("add `{param}: …` ({})", ty.name())

@@ -14,7 +14,7 @@
 //! - An `objects` line lists every object the plan names, so a hand edit is checked.
 
 use duet_ir::{Plan, PlanNode, PortValue, leaf_name};
-use duet_stdlib::catalog::{self, PortType};
+use duet_stdlib::catalog::{self, NodeId, PortType, port};
 
 use crate::ast::{
     Arg, ArmBlock, Block, Body, Call, File, Ident, Item, Node, NodeKind, Number, Objects, Role,
@@ -194,7 +194,7 @@ impl ToAst<'_> {
 
     /// Whether the node takes an `arm` that an arm's block fills in.
     fn takes_arm(&self, node: &PlanNode) -> bool {
-        self.arg_type(node, "arm") == Some(ParamType::Port(PortType::Arm))
+        self.arg_type(node, port::ARM) == Some(ParamType::Port(PortType::Arm))
     }
 
     /// The one arm every node under `node` uses, if there is exactly one and every node that
@@ -230,7 +230,7 @@ impl ToAst<'_> {
                 {
                     return false;
                 }
-                if self.takes_arm(node) && !args.iter().any(|(name, _)| name == "arm") {
+                if self.takes_arm(node) && !args.iter().any(|(name, _)| name == port::ARM) {
                     return false;
                 }
                 for (name, value) in args {
@@ -351,7 +351,7 @@ impl ToAst<'_> {
         let [PlanNode::Leaf { id, ports, .. }, ..] = children else {
             return None;
         };
-        if id != "KeepGrasp" {
+        if NodeId::parse(id) != Some(NodeId::KeepGrasp) {
             return None;
         }
         let literal = |ports: &[(String, PortValue)], name: &str| {
@@ -360,14 +360,14 @@ impl ToAst<'_> {
                 PortValue::Literal(_) | PortValue::Key(_) => None,
             })
         };
-        let from = literal(ports, "arm")?;
-        let object = literal(ports, "object")?;
+        let from = literal(ports, port::ARM)?;
+        let object = literal(ports, port::OBJECT)?;
         let to = if from == "arm_x" { "arm_y" } else { "arm_x" };
         let grasps = children.iter().any(|child| {
             matches!(child, PlanNode::Leaf { id, ports, .. }
-                if id == "Grasp"
-                    && literal(ports, "arm").as_deref() == Some(to)
-                    && literal(ports, "object").as_deref() == Some(object.as_str()))
+                if NodeId::parse(id) == Some(NodeId::Grasp)
+                    && literal(ports, port::ARM).as_deref() == Some(to)
+                    && literal(ports, port::OBJECT).as_deref() == Some(object.as_str()))
         });
         let mut arms = Vec::new();
         let complete = children
@@ -466,7 +466,7 @@ impl ToAst<'_> {
         for (index, (name, port_value)) in args.iter().enumerate() {
             let ty = self.arg_type(plan_node, name);
             if index == 0
-                && name == "arm"
+                && name == port::ARM
                 && ty == Some(ParamType::Port(PortType::Arm))
                 && scope.is_some_and(|arm| *port_value == PortValue::Literal(arm.to_owned()))
             {

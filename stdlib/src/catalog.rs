@@ -143,146 +143,214 @@ const fn output(name: &'static str, kind: PortType, description: &'static str) -
     }
 }
 
-const ARM: Port = input("arm", PortType::Arm, "the arm that acts: arm_x or arm_y");
-const OBJECT: Port = input("object", PortType::Object, "the object acted on");
+/// The names of the catalog's ports, for the code that reads or writes a port by name: each is
+/// spelt once, here (the catalog's entries use them too), so a misspelt port is a build error.
+pub mod port {
+    /// The arm that acts.
+    pub const ARM: &str = "arm";
+    /// One arm of a two-arm carry.
+    pub const ARM_A: &str = "arm_a";
+    /// The other arm of a two-arm carry.
+    pub const ARM_B: &str = "arm_b";
+    /// The object acted on.
+    pub const OBJECT: &str = "object";
+    /// A pose a node writes (`DetectObject`'s output).
+    pub const POSE: &str = "pose";
+    /// The pose of what an arm or a carried object goes to.
+    pub const TARGET: &str = "target";
+    /// The gripper's pose in the target's frame.
+    pub const OFFSET: &str = "offset";
+    /// An object's pose in the frame of what it goes onto or is checked against.
+    pub const RELATIVE: &str = "relative";
+    /// The object another is checked against, or that a motion acts on.
+    pub const REFERENCE: &str = "reference";
+    /// The kind of a learned motion.
+    pub const PATTERN: &str = "pattern";
+    /// A grasp force.
+    pub const FORCE_N: &str = "force_n";
+    /// How close counts as there.
+    pub const TOLERANCE_M: &str = "tolerance_m";
+}
+
+const ARM: Port = input(
+    port::ARM,
+    PortType::Arm,
+    "the arm that acts: arm_x or arm_y",
+);
+const OBJECT: Port = input(port::OBJECT, PortType::Object, "the object acted on");
 const TOLERANCE: Port = input_or(
-    "tolerance_m",
+    port::TOLERANCE_M,
     PortType::Metres,
     "0.01",
     "how close counts as there",
 );
 
-/// Every custom node, by ID.
-pub const NODES: &[Node] = &[
-    Node {
-        id: "DetectObject",
-        kind: Kind::Action,
-        description: "Looks up an object's current pose in the robot's perception and writes it to the blackboard",
-        ports: &[
+/// Defines the catalog once: the typed [`NodeId`] of every node (its variant name is the
+/// node's ID) and the [`NODES`] table in the same order.
+macro_rules! catalog {
+    ($($id:ident: $kind:ident, $description:literal, [$($port:expr),* $(,)?];)*) => {
+        /// A node of the catalog, typed. Code that dispatches on a node resolves its ID once
+        /// ([`NodeId::parse`]) and matches on this without a wildcard, so a node added to the
+        /// catalog fails to build until every such place handles it.
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+        pub enum NodeId {
+            $(
+                #[doc = $description]
+                $id,
+            )*
+        }
+
+        impl NodeId {
+            /// Every node, in catalog order (the order of [`NODES`]).
+            pub const ALL: &'static [NodeId] = &[$(NodeId::$id),*];
+        }
+
+        /// Every custom node, by ID, in the order of [`NodeId::ALL`].
+        pub const NODES: &[Node] = &[$(
+            Node {
+                id: stringify!($id),
+                kind: Kind::$kind,
+                description: $description,
+                ports: &[$($port),*],
+            },
+        )*];
+    };
+}
+
+catalog! {
+    DetectObject: Action,
+        "Looks up an object's current pose in the robot's perception and writes it to the blackboard",
+        [
             OBJECT,
             output(
-                "pose",
+                port::POSE,
                 PortType::Pose,
                 "the object's pose in the world frame",
             ),
-        ],
-    },
-    Node {
-        id: "AtPose",
-        kind: Kind::Condition,
-        description: "Succeeds when the arm's gripper is at target × offset",
-        ports: &[
+        ];
+    AtPose: Condition,
+        "Succeeds when the arm's gripper is at target × offset",
+        [
             ARM,
             input(
-                "target",
+                port::TARGET,
                 PortType::Pose,
                 "the pose of the thing to be at (world frame)",
             ),
             input_or(
-                "offset",
+                port::OFFSET,
                 PortType::Pose,
                 "0;0;0;0;0;0;1",
                 "the gripper's pose in the target's frame",
             ),
             TOLERANCE,
-        ],
-    },
-    Node {
-        id: "ExecuteTrajectory",
-        kind: Kind::Action,
-        description: "Plans and executes a jerk-limited trajectory of one arm to target × offset",
-        ports: &[
+        ];
+    ExecuteTrajectory: Action,
+        "Plans and executes a jerk-limited trajectory of one arm to target × offset",
+        [
             ARM,
             input(
-                "target",
+                port::TARGET,
                 PortType::Pose,
                 "the pose of the thing to go to (world frame)",
             ),
             input_or(
-                "offset",
+                port::OFFSET,
                 PortType::Pose,
                 "0;0;0;0;0;0;1",
                 "the gripper's pose in the target's frame",
             ),
-        ],
-    },
-    Node {
-        id: "ExecCoordinatedTrajectory",
-        kind: Kind::Action,
-        description: "Moves an object held by both arms (each the object or a part of an assembly) to target × relative along one path, each arm keeping its grasp offset",
-        ports: &[
-            input("arm_a", PortType::Arm, "one arm holding the object"),
-            input("arm_b", PortType::Arm, "the other arm holding the object"),
+        ];
+    ExecCoordinatedTrajectory: Action,
+        "Moves an object held by both arms (each the object or a part of an assembly) to target × relative along one path, each arm keeping its grasp offset",
+        [
+            input(port::ARM_A, PortType::Arm, "one arm holding the object"),
+            input(port::ARM_B, PortType::Arm, "the other arm holding the object"),
             OBJECT,
             input(
-                "target",
+                port::TARGET,
                 PortType::Pose,
                 "the pose of what the object goes onto (world frame)",
             ),
             input(
-                "relative",
+                port::RELATIVE,
                 PortType::Pose,
                 "the object's final pose in the target's frame",
             ),
-        ],
-    },
-    Node {
-        id: "Grasp",
-        kind: Kind::Action,
-        description: "Closes the arm's gripper on the object",
-        ports: &[
+        ];
+    Grasp: Action,
+        "Closes the arm's gripper on the object",
+        [
             ARM,
             OBJECT,
-            input_or("force_n", PortType::Newtons, "20", "the grasp force"),
-        ],
-    },
-    Node {
-        id: "Release",
-        kind: Kind::Action,
-        description: "Opens the arm's gripper and lets the object go",
-        ports: &[ARM, OBJECT],
-    },
-    Node {
-        id: "KeepGrasp",
-        kind: Kind::Action,
-        description: "Holds the object still; succeeds at once, so that a retry loop keeps holding until its condition",
-        ports: &[ARM, OBJECT],
-    },
-    Node {
-        id: "ObjectAt",
-        kind: Kind::Condition,
-        description: "Succeeds when an object is at its pose relative to another (the dominant object at the reference)",
-        ports: &[
+            input_or(port::FORCE_N, PortType::Newtons, "20", "the grasp force"),
+        ];
+    Release: Action,
+        "Opens the arm's gripper and lets the object go",
+        [ARM, OBJECT];
+    KeepGrasp: Action,
+        "Holds the object still; succeeds at once, so that a retry loop keeps holding until its condition",
+        [ARM, OBJECT];
+    ObjectAt: Condition,
+        "Succeeds when an object is at its pose relative to another (the dominant object at the reference)",
+        [
             OBJECT,
-            input("reference", PortType::Object, "the object it should be at"),
+            input(port::REFERENCE, PortType::Object, "the object it should be at"),
             input(
-                "relative",
+                port::RELATIVE,
                 PortType::Pose,
                 "the object's pose in the reference's frame",
             ),
             TOLERANCE,
-        ],
-    },
-    Node {
-        id: "MotionPattern",
-        kind: Kind::Action,
-        description: "A slot for a learned motion (wiping, pouring, stirring): recognised in the demonstration, not replayed",
-        ports: &[
+        ];
+    MotionPattern: Action,
+        "A slot for a learned motion (wiping, pouring, stirring): recognised in the demonstration, not replayed",
+        [
             ARM,
             OBJECT,
             input(
-                "pattern",
+                port::PATTERN,
                 PortType::Pattern,
                 "the kind of motion: wipe, pour, stir, …",
             ),
-            input("reference", PortType::Object, "what the motion acts on"),
-        ],
-    },
-];
+            input(port::REFERENCE, PortType::Object, "what the motion acts on"),
+        ];
+}
+
+impl NodeId {
+    /// The node with this ID (`None`: not a node of the catalog).
+    pub fn parse(id: &str) -> Option<NodeId> {
+        NodeId::ALL.iter().copied().find(|node| node.as_str() == id)
+    }
+
+    /// Its entry in the catalog.
+    pub fn node(self) -> &'static Node {
+        // The macro writes `NODES` in the order of the variants.
+        &NODES[self as usize]
+    }
+
+    /// Its ID, as BehaviorTree.CPP registers it and the DSL and the plan IR spell it.
+    pub fn as_str(self) -> &'static str {
+        self.node().id
+    }
+}
+
+impl std::fmt::Display for NodeId {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl Node {
+    /// Its port of this name.
+    pub fn port(&self, name: &str) -> Option<&'static Port> {
+        self.ports.iter().find(|port| port.name == name)
+    }
+}
 
 /// The node with this ID.
 pub fn node(id: &str) -> Option<&'static Node> {
-    NODES.iter().find(|node| node.id == id)
+    NodeId::parse(id).map(NodeId::node)
 }
 
 /// Writes the catalog as a BehaviorTree.CPP v4 `<TreeNodesModel>` element.
@@ -396,6 +464,23 @@ mod tests {
                     .all(|port| port.direction == Direction::Input || port.default.is_none())
             );
         }
+    }
+
+    #[test]
+    fn every_typed_node_is_its_catalog_entry_and_round_trips_its_id() {
+        assert_eq!(NodeId::ALL.len(), NODES.len());
+        for (index, &node) in NodeId::ALL.iter().enumerate() {
+            assert_eq!(node as usize, index);
+            assert_eq!(node.node(), &NODES[index]);
+            // The variant is named as the ID it stands for.
+            assert_eq!(format!("{node:?}"), node.as_str());
+            assert_eq!(node.to_string(), node.as_str());
+            assert_eq!(NodeId::parse(node.as_str()), Some(node));
+            assert_eq!(crate::catalog::node(node.as_str()), Some(node.node()));
+        }
+        assert_eq!(NodeId::parse("Grasp "), None);
+        assert_eq!(NodeId::parse("grasp"), None);
+        assert_eq!(crate::catalog::node("Sequence"), None);
     }
 
     #[test]

@@ -826,3 +826,41 @@ fn pose_text_is_read_as_plans_write_it() {
     assert!(runtime.resolve_pose("n", "offset", "0;0;0;0;0;0;1").is_ok());
     let _ = SimArm::new(HOME, 0.08);
 }
+
+/// Every catalog node runs through `run_leaf` to its own node method: the log names it by its
+/// typed ID, which spells the catalog's.
+#[test]
+fn every_catalog_node_has_a_runtime_implementation() {
+    use duet_stdlib::catalog::{NODES, NodeId, PortType, port};
+    assert_eq!(NodeId::ALL.len(), NODES.len());
+    for &node in NodeId::ALL {
+        let entry = node.node();
+        let given: Vec<(&str, String)> = entry
+            .ports
+            .iter()
+            .filter(|p| p.default.is_none())
+            .map(|p| {
+                let value = match p.kind {
+                    PortType::Arm if p.name == port::ARM_B => "arm_y".to_owned(),
+                    PortType::Arm => "arm_x".to_owned(),
+                    PortType::Object if p.name == port::REFERENCE => "plate".to_owned(),
+                    PortType::Object => "cup".to_owned(),
+                    PortType::Pattern => "wipe".to_owned(),
+                    PortType::Metres => "0.01".to_owned(),
+                    PortType::Newtons => "20".to_owned(),
+                    PortType::Pose if p.name == port::POSE => "{cup_pose}".to_owned(),
+                    PortType::Pose => pose_text(&at(0.45, -0.3, 0.25)),
+                };
+                (p.name, value)
+            })
+            .collect();
+        let given: Vec<(&str, &str)> = given.iter().map(|(p, v)| (*p, v.as_str())).collect();
+        let mut runtime = kitchen(Config::default());
+        let name = format!("{node}_1");
+        let ran = runtime.run_leaf(node.as_str(), &name, &ports(&given));
+        assert!(ran.is_ok(), "{node}: {ran:?}");
+        let logged = runtime.log().last().expect("logged");
+        assert_eq!((logged.id, logged.node.as_str()), (node, name.as_str()));
+        assert_eq!(logged.id.as_str(), entry.id);
+    }
+}

@@ -26,7 +26,7 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
 use duet_ir::{PlanNode, PortValue};
-use duet_stdlib::catalog;
+use duet_stdlib::catalog::{NodeId, port};
 use duet_stdlib::execution::World;
 use duet_stdlib::runtime::{Arm, pose_text};
 
@@ -504,7 +504,8 @@ impl Writer {
 /// The body of a typed node call (after `let node = …;`), and whether it names an arm; `None`
 /// when a port's value cannot be typed here (the leaf then goes through `run_leaf`).
 fn typed_call(id: &str, given: &BTreeMap<&str, String>) -> Option<(Vec<String>, bool)> {
-    let entry = catalog::node(id)?;
+    let which = NodeId::parse(id)?;
+    let entry = which.node();
     // Every port's text, the catalog's default where the plan gives none.
     let mut texts: BTreeMap<&str, String> = BTreeMap::new();
     for port in entry.ports {
@@ -531,15 +532,16 @@ fn typed_call(id: &str, given: &BTreeMap<&str, String>) -> Option<(Vec<String>, 
         Some(format!("{number:?}"))
     };
     let string = |port: &str| -> Option<String> { Some(format!("{:?}", text(port)?)) };
-    let pose = |port: &str, var: &str| -> Option<String> {
+    // The variable is named as the port.
+    let pose = |port: &str| -> Option<String> {
         Some(format!(
-            "let {var} = rt.resolve_pose(node, {port:?}, {:?})?;",
+            "let {port} = rt.resolve_pose(node, {port:?}, {:?})?;",
             text(port)?
         ))
     };
-    let lines = match id {
-        "DetectObject" => {
-            let output = text("pose")?;
+    let lines = match which {
+        NodeId::DetectObject => {
+            let output = text(port::POSE)?;
             let key = output
                 .trim()
                 .strip_prefix('{')
@@ -548,40 +550,41 @@ fn typed_call(id: &str, given: &BTreeMap<&str, String>) -> Option<(Vec<String>, 
             (
                 vec![format!(
                     "rt.detect_object(node, {}, {key:?})",
-                    string("object")?
+                    string(port::OBJECT)?
                 )],
                 false,
             )
         }
-        "AtPose" => {
-            let a = arm("arm")?;
-            let tolerance = number("tolerance_m")?;
+        NodeId::AtPose => {
+            let a = arm(port::ARM)?;
+            let tolerance = number(port::TOLERANCE_M)?;
             (
                 vec![
-                    pose("target", "target")?,
-                    pose("offset", "offset")?,
+                    pose(port::TARGET)?,
+                    pose(port::OFFSET)?,
                     format!("rt.at_pose(node, {a}, &target, &offset, {tolerance})"),
                 ],
                 true,
             )
         }
-        "ExecuteTrajectory" => {
-            let a = arm("arm")?;
+        NodeId::ExecuteTrajectory => {
+            let a = arm(port::ARM)?;
             (
                 vec![
-                    pose("target", "target")?,
-                    pose("offset", "offset")?,
+                    pose(port::TARGET)?,
+                    pose(port::OFFSET)?,
                     format!("rt.execute_trajectory(node, {a}, &target, &offset)"),
                 ],
                 true,
             )
         }
-        "ExecCoordinatedTrajectory" => {
-            let (a, b, object) = (arm("arm_a")?, arm("arm_b")?, string("object")?);
+        NodeId::ExecCoordinatedTrajectory => {
+            let (a, b) = (arm(port::ARM_A)?, arm(port::ARM_B)?);
+            let object = string(port::OBJECT)?;
             (
                 vec![
-                    pose("target", "target")?,
-                    pose("relative", "relative")?,
+                    pose(port::TARGET)?,
+                    pose(port::RELATIVE)?,
                     format!(
                         "rt.exec_coordinated_trajectory(node, {a}, {b}, {object}, &target, &relative)"
                     ),
@@ -589,36 +592,37 @@ fn typed_call(id: &str, given: &BTreeMap<&str, String>) -> Option<(Vec<String>, 
                 true,
             )
         }
-        "Grasp" => {
-            let (a, object, force) = (arm("arm")?, string("object")?, number("force_n")?);
+        NodeId::Grasp => {
+            let (a, object) = (arm(port::ARM)?, string(port::OBJECT)?);
+            let force = number(port::FORCE_N)?;
             (
                 vec![format!("rt.grasp(node, {a}, {object}, {force})")],
                 true,
             )
         }
-        "Release" | "KeepGrasp" => {
-            let (a, object) = (arm("arm")?, string("object")?);
-            let method = if id == "Release" {
+        NodeId::Release | NodeId::KeepGrasp => {
+            let (a, object) = (arm(port::ARM)?, string(port::OBJECT)?);
+            let method = if which == NodeId::Release {
                 "release"
             } else {
                 "keep_grasp"
             };
             (vec![format!("rt.{method}(node, {a}, {object})")], true)
         }
-        "ObjectAt" => {
-            let (object, reference) = (string("object")?, string("reference")?);
-            let tolerance = number("tolerance_m")?;
+        NodeId::ObjectAt => {
+            let (object, reference) = (string(port::OBJECT)?, string(port::REFERENCE)?);
+            let tolerance = number(port::TOLERANCE_M)?;
             (
                 vec![
-                    pose("relative", "relative")?,
+                    pose(port::RELATIVE)?,
                     format!("rt.object_at(node, {object}, {reference}, &relative, {tolerance})"),
                 ],
                 false,
             )
         }
-        "MotionPattern" => {
-            let (a, object) = (arm("arm")?, string("object")?);
-            let (pattern, reference) = (string("pattern")?, string("reference")?);
+        NodeId::MotionPattern => {
+            let (a, object) = (arm(port::ARM)?, string(port::OBJECT)?);
+            let (pattern, reference) = (string(port::PATTERN)?, string(port::REFERENCE)?);
             (
                 vec![format!(
                     "rt.motion_pattern(node, {a}, {object}, {pattern}, {reference})"
@@ -626,7 +630,6 @@ fn typed_call(id: &str, given: &BTreeMap<&str, String>) -> Option<(Vec<String>, 
                 true,
             )
         }
-        _ => return None,
     };
     Some(lines)
 }
@@ -680,4 +683,62 @@ fn plan_rs(plan: &ValidPlan, options: &RustOptions) -> String {
         "//! The plan's trees, compiled by Duet from {}: one function per subtree, control nodes as\n//! Rust control flow, every leaf a call of its runtime node method.\n//!\n//! Generated by `duet compile --emit rust`; do not edit, compile again.\n\nuse duet_stdlib::execution::{{Cx, Tick}};\nuse duet_stdlib::runtime::{{{arm}Status}};\n\n{body}",
         comment(&options.source)
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use duet_stdlib::catalog::{NODES, PortType};
+
+    /// A literal of `kind` for a port of `node`; `arm_b` takes the other arm.
+    fn sample(name: &str, kind: PortType) -> String {
+        match kind {
+            PortType::Arm if name == port::ARM_B => "arm_y".to_owned(),
+            PortType::Arm => "arm_x".to_owned(),
+            PortType::Object => "cup".to_owned(),
+            PortType::Pattern => "wipe".to_owned(),
+            PortType::Metres => "0.01".to_owned(),
+            PortType::Newtons => "20".to_owned(),
+            PortType::Pose if name == port::POSE => "{cup_pose}".to_owned(),
+            PortType::Pose => "0.5;0;0.3;0;0;0;1".to_owned(),
+        }
+    }
+
+    /// `DetectObject` → `detect_object`: the runtime's method of a node.
+    fn method_of(id: &str) -> String {
+        let mut method = String::new();
+        for c in id.chars() {
+            if c.is_ascii_uppercase() && !method.is_empty() {
+                method.push('_');
+            }
+            method.push(c.to_ascii_lowercase());
+        }
+        method
+    }
+
+    #[test]
+    fn every_catalog_node_has_a_typed_call_of_its_runtime_method() {
+        assert_eq!(NodeId::ALL.len(), NODES.len());
+        for node in NODES {
+            let which = NodeId::parse(node.id).expect("a typed node");
+            assert_eq!(which.as_str(), node.id);
+            let texts: BTreeMap<&str, String> = node
+                .ports
+                .iter()
+                .map(|port| (port.name, sample(port.name, port.kind)))
+                .collect();
+            let (lines, uses_arm) = typed_call(node.id, &texts)
+                .unwrap_or_else(|| panic!("{} has no typed call", node.id));
+            let call = lines.last().expect("a call");
+            assert!(
+                call.starts_with(&format!("rt.{}(node, ", method_of(node.id))),
+                "{}: {call}",
+                node.id
+            );
+            let arms = node.ports.iter().any(|port| port.kind == PortType::Arm);
+            assert_eq!(uses_arm, arms, "{}", node.id);
+        }
+        // Not a catalog node: no typed call (validation refuses it before any backend).
+        assert_eq!(typed_call("Sequence", &BTreeMap::new()), None);
+    }
 }

@@ -23,6 +23,7 @@ use duet_ir::{
     Action, Arm, Coordination, Mode, Node, Plan, PlanNode, PlanTree, PortValue, Pose, Primitive,
     SampledRecording, SceneGraphs, Side, pose_text,
 };
+use duet_stdlib::catalog::{NodeId, port};
 
 use crate::coordination::members;
 
@@ -80,9 +81,9 @@ impl Lowering<'_> {
     }
 
     /// A catalog leaf, unnamed: the DSL's expansion gives every leaf its default name.
-    fn leaf(&self, id: &str, ports: Vec<(&str, PortValue)>) -> PlanNode {
+    fn leaf(&self, id: NodeId, ports: Vec<(&str, PortValue)>) -> PlanNode {
         PlanNode::Leaf {
-            id: id.to_owned(),
+            id: id.as_str().to_owned(),
             name: String::new(),
             ports: ports
                 .into_iter()
@@ -142,12 +143,12 @@ impl Lowering<'_> {
         )
     }
 
-    fn arm_leaf(&mut self, id: &str, arm: Arm, object: &str) -> PlanNode {
+    fn arm_leaf(&mut self, id: NodeId, arm: Arm, object: &str) -> PlanNode {
         self.leaf(
             id,
             vec![
-                ("arm", PortValue::Literal(arm.as_str().to_owned())),
-                ("object", PortValue::Literal(object.to_owned())),
+                (port::ARM, PortValue::Literal(arm.as_str().to_owned())),
+                (port::OBJECT, PortValue::Literal(object.to_owned())),
             ],
         )
     }
@@ -188,18 +189,21 @@ impl Lowering<'_> {
                     ],
                 )]
             }
-            (Action::Grasp, _) => vec![self.arm_leaf("Grasp", arm, &object)],
-            (Action::Release, _) => vec![self.arm_leaf("Release", arm, &object)],
-            (Action::KeepGrasp, _) => vec![self.arm_leaf("KeepGrasp", arm, &object)],
+            (Action::Grasp, _) => vec![self.arm_leaf(NodeId::Grasp, arm, &object)],
+            (Action::Release, _) => vec![self.arm_leaf(NodeId::Release, arm, &object)],
+            (Action::KeepGrasp, _) => vec![self.arm_leaf(NodeId::KeepGrasp, arm, &object)],
             (Action::MotionPattern(pattern), target) => {
                 let reference = target.map_or_else(|| object.clone(), |node| self.name(node));
                 vec![self.leaf(
-                    "MotionPattern",
+                    NodeId::MotionPattern,
                     vec![
-                        ("arm", PortValue::Literal(arm.as_str().to_owned())),
-                        ("object", PortValue::Literal(object.clone())),
-                        ("pattern", PortValue::Literal(pattern.as_str().to_owned())),
-                        ("reference", PortValue::Literal(reference)),
+                        (port::ARM, PortValue::Literal(arm.as_str().to_owned())),
+                        (port::OBJECT, PortValue::Literal(object.clone())),
+                        (
+                            port::PATTERN,
+                            PortValue::Literal(pattern.as_str().to_owned()),
+                        ),
+                        (port::REFERENCE, PortValue::Literal(reference)),
                     ],
                 )]
             }

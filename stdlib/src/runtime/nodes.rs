@@ -32,7 +32,7 @@ use super::safety::{Reason, SafetyStop, closest_approach};
 use super::trajectory::{self, CarryArm, JointMotion, Peak, Planned, Quantity};
 use super::world::{Config, LogEntry, Object, Outcome, Robots, Summary};
 use super::{Arm, Status};
-use crate::catalog;
+use crate::catalog::{NodeId, port};
 
 /// Poses by blackboard key (the names plans write in `{braces}`), in key order.
 pub type Blackboard = BTreeMap<String, Pose>;
@@ -303,7 +303,7 @@ impl Runtime {
         object: &str,
         key: &str,
     ) -> Result<Status, SafetyStop> {
-        self.run(node, "DetectObject", &[], |runtime| {
+        self.run(node, NodeId::DetectObject, &[], |runtime| {
             let Some(found) = runtime.objects.get(object) else {
                 return Ok((
                     Status::Failure,
@@ -328,7 +328,7 @@ impl Runtime {
         offset: &Pose,
         tolerance_m: f64,
     ) -> Result<Status, SafetyStop> {
-        self.run(node, "AtPose", &[arm], |runtime| {
+        self.run(node, NodeId::AtPose, &[arm], |runtime| {
             runtime.check_tolerance(node, tolerance_m)?;
             let goal = target * offset;
             let here = runtime.gripper_pose(arm);
@@ -355,7 +355,7 @@ impl Runtime {
         offset: &Pose,
     ) -> Result<Status, SafetyStop> {
         let goal = target * offset;
-        self.run(node, "ExecuteTrajectory", &[arm], |runtime| {
+        self.run(node, NodeId::ExecuteTrajectory, &[arm], |runtime| {
             runtime.move_arm(node, arm, &goal)
         })
     }
@@ -375,7 +375,7 @@ impl Runtime {
         let goal = target * relative;
         self.run(
             node,
-            "ExecCoordinatedTrajectory",
+            NodeId::ExecCoordinatedTrajectory,
             &[arm_a, arm_b],
             |runtime| runtime.carry(node, arm_a, arm_b, object, &goal),
         )
@@ -391,7 +391,7 @@ impl Runtime {
         object: &str,
         force_n: f64,
     ) -> Result<Status, SafetyStop> {
-        self.run(node, "Grasp", &[arm], |runtime| {
+        self.run(node, NodeId::Grasp, &[arm], |runtime| {
             let limits = runtime.config.limits;
             let stop = |reason| SafetyStop {
                 node: node.to_owned(),
@@ -461,7 +461,7 @@ impl Runtime {
     /// `Release`: opens the gripper fully; the object stays where it is. Fails unless the arm
     /// holds that object.
     pub fn release(&mut self, node: &str, arm: Arm, object: &str) -> Result<Status, SafetyStop> {
-        self.run(node, "Release", &[arm], |runtime| {
+        self.run(node, NodeId::Release, &[arm], |runtime| {
             if runtime.holding(arm) != Some(object) {
                 return Ok((
                     Status::Failure,
@@ -489,7 +489,7 @@ impl Runtime {
 
     /// `KeepGrasp`: succeeds at once while the arm holds the object.
     pub fn keep_grasp(&mut self, node: &str, arm: Arm, object: &str) -> Result<Status, SafetyStop> {
-        self.run(node, "KeepGrasp", &[arm], |runtime| {
+        self.run(node, NodeId::KeepGrasp, &[arm], |runtime| {
             Ok(if runtime.holding(arm) == Some(object) {
                 (Status::Success, "holding".into())
             } else {
@@ -511,7 +511,7 @@ impl Runtime {
         relative: &Pose,
         tolerance_m: f64,
     ) -> Result<Status, SafetyStop> {
-        self.run(node, "ObjectAt", &[], |runtime| {
+        self.run(node, NodeId::ObjectAt, &[], |runtime| {
             runtime.check_tolerance(node, tolerance_m)?;
             let (Some(moved), Some(base)) =
                 (runtime.objects.get(object), runtime.objects.get(reference))
@@ -546,7 +546,7 @@ impl Runtime {
         pattern: &str,
         reference: &str,
     ) -> Result<Status, SafetyStop> {
-        self.run(node, "MotionPattern", &[arm], |_| {
+        self.run(node, NodeId::MotionPattern, &[arm], |_| {
             Ok((
                 Status::Success,
                 format!(
@@ -578,30 +578,21 @@ impl Runtime {
         if let Some(stop) = &self.stop {
             return Err(self.after_stop(name, stop));
         }
-        let Some(entry) = catalog::node(id) else {
+        let Some(which) = NodeId::parse(id) else {
             return Err(bad(
                 "ID",
                 format!("'{}' is not a catalog node", id.escape_debug()),
             ));
         };
-        if let Some(unknown) = ports
-            .keys()
-            .find(|key| !entry.ports.iter().any(|port| port.name == key.as_str()))
-        {
+        let entry = which.node();
+        if let Some(unknown) = ports.keys().find(|key| entry.port(key).is_none()) {
             return Err(bad(unknown, format!("not a port of {id}")));
         }
         let text = |port: &str| -> Result<String, SafetyStop> {
             ports
                 .get(port)
                 .cloned()
-                .or_else(|| {
-                    entry
-                        .ports
-                        .iter()
-                        .find(|p| p.name == port)
-                        .and_then(|p| p.default)
-                        .map(str::to_owned)
-                })
+                .or_else(|| entry.port(port).and_then(|p| p.default).map(str::to_owned))
                 .ok_or_else(|| bad(port, "missing".into()))
         };
         let arm = |port: &str| -> Result<Arm, SafetyStop> {
@@ -625,9 +616,9 @@ impl Runtime {
         let pose = |port: &str| -> Result<Pose, SafetyStop> {
             self.resolve_pose(name, port, &text(port)?)
         };
-        match id {
-            "DetectObject" => {
-                let output = text("pose")?;
+        match which {
+            NodeId::DetectObject => {
+                let output = text(port::POSE)?;
                 let key = output
                     .trim()
                     .strip_prefix('{')
@@ -635,54 +626,55 @@ impl Runtime {
                     .map(str::to_owned)
                     .ok_or_else(|| {
                         bad(
-                            "pose",
+                            port::POSE,
                             "an output port must be a blackboard key {key}".into(),
                         )
                     })?;
-                let object = text("object")?;
+                let object = text(port::OBJECT)?;
                 self.detect_object(name, &object, &key)
             }
-            "AtPose" => {
+            NodeId::AtPose => {
                 let (a, t, o, tol) = (
-                    arm("arm")?,
-                    pose("target")?,
-                    pose("offset")?,
-                    number("tolerance_m")?,
+                    arm(port::ARM)?,
+                    pose(port::TARGET)?,
+                    pose(port::OFFSET)?,
+                    number(port::TOLERANCE_M)?,
                 );
                 self.at_pose(name, a, &t, &o, tol)
             }
-            "ExecuteTrajectory" => {
-                let (a, t, o) = (arm("arm")?, pose("target")?, pose("offset")?);
+            NodeId::ExecuteTrajectory => {
+                let (a, t, o) = (arm(port::ARM)?, pose(port::TARGET)?, pose(port::OFFSET)?);
                 self.execute_trajectory(name, a, &t, &o)
             }
-            "ExecCoordinatedTrajectory" => {
-                let (a, b, object) = (arm("arm_a")?, arm("arm_b")?, text("object")?);
-                let (t, r) = (pose("target")?, pose("relative")?);
+            NodeId::ExecCoordinatedTrajectory => {
+                let (a, b) = (arm(port::ARM_A)?, arm(port::ARM_B)?);
+                let object = text(port::OBJECT)?;
+                let (t, r) = (pose(port::TARGET)?, pose(port::RELATIVE)?);
                 self.exec_coordinated_trajectory(name, a, b, &object, &t, &r)
             }
-            "Grasp" => {
-                let (a, object, force) = (arm("arm")?, text("object")?, number("force_n")?);
+            NodeId::Grasp => {
+                let (a, object) = (arm(port::ARM)?, text(port::OBJECT)?);
+                let force = number(port::FORCE_N)?;
                 self.grasp(name, a, &object, force)
             }
-            "Release" => {
-                let (a, object) = (arm("arm")?, text("object")?);
+            NodeId::Release => {
+                let (a, object) = (arm(port::ARM)?, text(port::OBJECT)?);
                 self.release(name, a, &object)
             }
-            "KeepGrasp" => {
-                let (a, object) = (arm("arm")?, text("object")?);
+            NodeId::KeepGrasp => {
+                let (a, object) = (arm(port::ARM)?, text(port::OBJECT)?);
                 self.keep_grasp(name, a, &object)
             }
-            "ObjectAt" => {
-                let (object, reference) = (text("object")?, text("reference")?);
-                let (r, tol) = (pose("relative")?, number("tolerance_m")?);
+            NodeId::ObjectAt => {
+                let (object, reference) = (text(port::OBJECT)?, text(port::REFERENCE)?);
+                let (r, tol) = (pose(port::RELATIVE)?, number(port::TOLERANCE_M)?);
                 self.object_at(name, &object, &reference, &r, tol)
             }
-            "MotionPattern" => {
-                let (a, object) = (arm("arm")?, text("object")?);
-                let (pattern, reference) = (text("pattern")?, text("reference")?);
+            NodeId::MotionPattern => {
+                let (a, object) = (arm(port::ARM)?, text(port::OBJECT)?);
+                let (pattern, reference) = (text(port::PATTERN)?, text(port::REFERENCE)?);
                 self.motion_pattern(name, a, &object, &pattern, &reference)
             }
-            other => Err(bad("ID", format!("{other} has no runtime implementation"))),
         }
     }
 
@@ -702,7 +694,7 @@ impl Runtime {
     fn run<F>(
         &mut self,
         node: &str,
-        id: &'static str,
+        id: NodeId,
         arms: &[Arm],
         body: F,
     ) -> Result<Status, SafetyStop>
@@ -766,7 +758,7 @@ impl Runtime {
             node: node.to_owned(),
             arm: None,
             reason: Reason::BadPort {
-                port: "tolerance_m".into(),
+                port: port::TOLERANCE_M.into(),
                 why: format!("{tolerance_m} is not a length"),
             },
         })
@@ -961,7 +953,7 @@ impl Runtime {
                 node: node.to_owned(),
                 arm: Some(arm_b),
                 reason: Reason::BadPort {
-                    port: "arm_b".into(),
+                    port: port::ARM_B.into(),
                     why: "the same arm as arm_a".into(),
                 },
             });

@@ -12,6 +12,8 @@ use std::f64::consts::PI;
 
 use nalgebra::{Translation3, UnitQuaternion, Vector3};
 
+use crate::catalog::NodeId;
+
 use super::panda::{HOME, IkParams, Joints, Limits};
 use super::pose::Pose;
 use super::safety::SafetyStop;
@@ -146,8 +148,8 @@ pub enum Outcome {
 pub struct LogEntry {
     /// The node's name in the plan.
     pub node: String,
-    /// Its catalog ID.
-    pub id: &'static str,
+    /// Its catalog node.
+    pub id: NodeId,
     /// The arms it used.
     pub arms: Vec<Arm>,
     /// How it ended.
