@@ -424,12 +424,7 @@ pub fn score_patterns(analysed: &Analysed, params: &duet_passes::PatternParams) 
                 && found.pattern.as_str() == event.kind
                 && Some(found.hand) == event.hand
                 && analysed.graphs.node_name(found.object, &analysed.sampled) == event.object
-                && event.on.as_deref()
-                    == analysed
-                        .sampled
-                        .entities
-                        .get(found.reference.index())
-                        .map(|entity| entity.name.as_str())
+                && event.on.as_deref() == Some(analysed.sampled.entity_name(found.reference))
                 && clock.time(found.start) - 1.0 <= event.time
                 && event.time <= clock.time(found.end) + 1.0
         });

@@ -6,6 +6,11 @@
 //! every entity on one uniform clock, with gaps kept as gaps. The interaction analysis turns
 //! that into [`SceneGraphs`]: per-frame scene graphs of each hand, run-length compressed.
 //!
+//! The files made of them are typed here too, so that every writer and reader shares one
+//! definition: the [`Timeline`] of units and primitives (`duet compile --emit timeline`), the
+//! [`Truth`] of a synthetic demonstration, and the names of hands, objects and unities
+//! ([`names`]).
+//!
 //! Architecture invariant: this crate does no IO (clippy's `disallowed-methods` in this crate's
 //! `clippy.toml` enforces it). It holds data, the rules the data obeys ([`validate`]) and
 //! nothing else.
