@@ -2,7 +2,7 @@
 //! rustc's driver or Gleam's `compiler-core` sit under their command lines.
 //!
 //! A [`Session`] holds one recording's [`Options`] (from the command line) and its
-//! [`Parameters`] (the [registry](registry) of every stage's parameters: defaults, then the
+//! [`Parameters`] (the [`registry`] of every stage's parameters: defaults, then the
 //! manifest's). It has one method per stage, each returning that stage's IR checked by its
 //! validator, and every rule between the stages. The `duet` command line, the evaluation, the
 //! report, the benchmarks and the tests all compile through it; none assembles the stages by
