@@ -96,24 +96,14 @@ pub fn run(
     Ok(())
 }
 
-/// Units per mode, in the order of the modes' table, and the primitives.
+/// Units per mode (idle time is not a unit of work), and the primitives.
 fn units_summary(coordination: &duet_ir::Coordination) -> String {
-    let counts: Vec<String> = [
-        duet_ir::Mode::OneArm,
-        duet_ir::Mode::Uncoordinated,
-        duet_ir::Mode::Synchronous,
-        duet_ir::Mode::Sequential,
-    ]
-    .into_iter()
-    .filter_map(|mode| {
-        let count = coordination
-            .units
-            .iter()
-            .filter(|unit| unit.mode == mode)
-            .count();
-        (count > 0).then(|| format!("{count} {}", mode.as_str()))
-    })
-    .collect();
+    let counts: Vec<String> = coordination
+        .units_per_mode()
+        .into_iter()
+        .filter(|&(mode, _)| mode != duet_ir::Mode::Idle)
+        .map(|(mode, count)| format!("{count} {}", mode.as_str()))
+        .collect();
     format!(
         "{} units ({}), {} primitives",
         coordination.units.len(),

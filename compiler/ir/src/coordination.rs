@@ -77,6 +77,20 @@ pub struct Coordination {
     pub primitives: Vec<Primitive>,
 }
 
+impl Coordination {
+    /// How many units each mode has, in the order of [`Mode::ALL`], modes without a unit left
+    /// out: what the summaries of `duet compile` and the report print.
+    pub fn units_per_mode(&self) -> Vec<(Mode, usize)> {
+        Mode::ALL
+            .into_iter()
+            .filter_map(|mode| {
+                let count = self.units.iter().filter(|unit| unit.mode == mode).count();
+                (count > 0).then_some((mode, count))
+            })
+            .collect()
+    }
+}
+
 /// One of the two robot arms.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Arm {

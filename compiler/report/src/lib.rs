@@ -138,16 +138,10 @@ impl Page<'_> {
             self.report.scene.interactions.len(),
             coordination.units.len(),
         ));
-        let counts: Vec<String> = Mode::ALL
-            .iter()
-            .filter_map(|&mode| {
-                let count = coordination
-                    .units
-                    .iter()
-                    .filter(|unit| unit.mode == mode)
-                    .count();
-                (count > 0).then(|| format!("{count} {}", mode.as_str()))
-            })
+        let counts: Vec<String> = coordination
+            .units_per_mode()
+            .into_iter()
+            .map(|(mode, count)| format!("{count} {}", mode.as_str()))
             .collect();
         if !counts.is_empty() {
             out.push_str(&format!(" ({})", xml(&counts.join(", "))));
