@@ -129,6 +129,22 @@ impl Demo {
             warnings: Vec::new(),
         }
     }
+
+    /// The right hand `hand` holding the single object `object` over `frames`.
+    pub fn right_grasp(
+        &self,
+        hand: &str,
+        object: &str,
+        frames: std::ops::Range<usize>,
+    ) -> super::hand_object::Grasp {
+        super::hand_object::Grasp {
+            side: duet_ir::Side::Right,
+            hand: self.id(hand),
+            node: duet_ir::Node::Object(self.id(object)),
+            members: vec![self.id(object)],
+            frames,
+        }
+    }
 }
 
 /// Linear motion from `from` (until `t0`) to `to` (from `t1` on).

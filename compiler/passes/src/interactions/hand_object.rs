@@ -214,13 +214,7 @@ mod tests {
         let sampled = demo.sampled();
         let params = AnalysisParams::default();
         let context = Context::new(&sampled, &params);
-        let grasp = Grasp {
-            side: Side::Right,
-            hand: demo.id("hand"),
-            node: Node::Object(demo.id("cup")),
-            members: vec![demo.id("cup")],
-            frames: 0..400,
-        };
+        let grasp = demo.right_grasp("hand", "cup", 0..400);
         let candidates = [
             candidate(1, 0, 400, 3.5),
             // Another object's evidence, and the other hand's, are not this grasp's.

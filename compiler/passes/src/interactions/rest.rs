@@ -190,7 +190,7 @@ mod tests {
     use super::*;
     use crate::interactions::AnalysisParams;
     use crate::interactions::fixtures::{Demo, at, between, noise};
-    use duet_ir::{Node, Role, Side};
+    use duet_ir::Role;
 
     /// The steady distance of the cup (entity 1) on the plate (entity 2) from frame `k`.
     fn steady(demo: &Demo, k: usize) -> Option<f64> {
@@ -261,13 +261,7 @@ mod tests {
         let sampled = demo.sampled();
         let params = AnalysisParams::default();
         let context = Context::new(&sampled, &params);
-        let grasp = Grasp {
-            side: Side::Right,
-            hand: demo.id("hand"),
-            node: Node::Object(demo.id("cup")),
-            members: vec![demo.id("cup")],
-            frames: 0..400,
-        };
+        let grasp = demo.right_grasp("hand", "cup", 0..400);
         let rests = rests_on(&context, &grasp);
         let found: Vec<(EntityId, usize, usize)> = rests
             .iter()
