@@ -28,7 +28,7 @@ use duet_ir::{InteractionKind, Node, PlanNode, SampledRecording, SceneGraphs};
 use duet_stdlib::execution::{Cx, Run, Tick, World};
 use duet_stdlib::runtime::pose::{position_error, rotation_error};
 use duet_stdlib::runtime::{
-    Config, HOME, Object, Pose, Robots, SafetyStop, Status, parse_pose, pose_text,
+    Config, Object, Pose, Robots, SafetyStop, Status, parse_pose, pose_text,
 };
 use nalgebra::Translation3;
 
@@ -84,10 +84,7 @@ pub fn world(sampled: &SampledRecording, scene: &SceneGraphs, robots: &duet_ir::
         })
         .collect();
     World {
-        robots: Robots {
-            bases: robots.bases.map(|base| rounded(&base)),
-            start: [HOME, HOME],
-        },
+        robots: Robots::at(robots.bases.map(|base| rounded(&base))),
         objects,
         unities,
     }

@@ -501,10 +501,7 @@ fn robots_of(manifest: &ManifestFile) -> Result<Option<Robots>, ReadError> {
         )
     };
     match (&robots.arm_x, &robots.arm_y) {
-        (Some(x), Some(y)) => Ok(Some(Robots {
-            bases: [pose(x), pose(y)],
-            reach_m: duet_passes::PANDA_REACH_M,
-        })),
+        (Some(x), Some(y)) => Ok(Some(Robots::at([pose(x), pose(y)]))),
         (None, None) => Ok(None),
         (Some(_), None) | (None, Some(_)) => Err(ReadError::error(
             Code::Manifest,

@@ -91,33 +91,9 @@ impl Coordination {
     }
 }
 
-/// One of the two robot arms.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub enum Arm {
-    /// The first arm (by default the one on the demonstrator's right).
-    X,
-    /// The second arm.
-    Y,
-}
-
-impl Arm {
-    /// The name used in outputs and plans.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Arm::X => "arm_x",
-            Arm::Y => "arm_y",
-        }
-    }
-}
-
-/// Where the two arms stand, in the recording's fixed frame.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Robots {
-    /// Base poses of arm_x and arm_y.
-    pub bases: [crate::recording::Pose; 2],
-    /// Farthest reach from a base (m).
-    pub reach_m: f64,
-}
+/// The two robot arms and where they stand (in the recording's fixed frame) are the
+/// runtime's, so the compiler allocates to the same arms the plans drive.
+pub use duet_stdlib::runtime::{Arm, Robots};
 
 /// What a primitive does (the paper's a in ψ = {c, a, θ, m}).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]

@@ -250,9 +250,7 @@ mod arm_name {
         let Some(name) = Option::<String>::deserialize(deserializer)? else {
             return Ok(None);
         };
-        [Arm::X, Arm::Y]
-            .into_iter()
-            .find(|arm| arm.as_str() == name)
+        Arm::parse(&name)
             .map(Some)
             .ok_or_else(|| {
                 serde::de::Error::invalid_value(

@@ -20,7 +20,7 @@ pub use grasps::{GraspParams, retarget_grasps};
 pub use interactions::{AnalysisParams, detect_interactions};
 pub use patterns::{PatternParams, recognise_patterns};
 pub use plan::lower_plan;
-pub use primitives::{PANDA_REACH_M, allocate_arms, default_robots, extract_primitives};
+pub use primitives::{allocate_arms, default_robots, extract_primitives};
 
 /// Parameters of the passes after interaction detection: coordination, motion patterns and
 /// grasp retargeting. Every one can be overridden in the manifest's `[analysis]` table.

@@ -48,13 +48,10 @@ pub fn default_robots(sampled: &SampledRecording) -> Robots {
             UnitQuaternion::identity(),
         )
     };
-    Robots {
-        bases: [
-            base(-DEFAULT_BASE_SPACING_M / 2.0),
-            base(DEFAULT_BASE_SPACING_M / 2.0),
-        ],
-        reach_m: PANDA_REACH_M,
-    }
+    Robots::at([
+        base(-DEFAULT_BASE_SPACING_M / 2.0),
+        base(DEFAULT_BASE_SPACING_M / 2.0),
+    ])
 }
 
 /// Where the default arms stand along the workspace's depth axis (m): 0.1 m in front of the
@@ -68,9 +65,6 @@ pub const DEFAULT_BASE_X: f64 = 0.1;
 /// clearance of 0.12 m) 394 against 374, and 392 at 0.5 m, where the arms meet more often.
 /// The book's "Coordination and Interaction Units" has the figures.
 pub const DEFAULT_BASE_SPACING_M: f64 = 0.6;
-
-/// How far a Franka Panda reaches from its base (m).
-pub const PANDA_REACH_M: f64 = 0.855;
 
 fn object_at(node: Node, scene: &SceneGraphs) -> Option<EntityId> {
     members(node, scene).first().copied()
@@ -633,9 +627,9 @@ pub fn allocate_arms(
         Arm::Y
     };
     let other = |arm: Arm| if arm == Arm::X { Arm::Y } else { Arm::X };
-    let base = |arm: Arm| robots.bases[arm as usize].translation.vector;
+    let base = |arm: Arm| robots.base(arm).translation.vector;
     let reaches =
-        |arm: Arm, p: &Primitive| (p.world.translation.vector - base(arm)).norm() <= robots.reach_m;
+        |arm: Arm, p: &Primitive| (p.world.translation.vector - base(arm)).norm() <= robots.reach_m();
     // Episodes: per hand, from a grasp to the release that ends it.
     let mut episodes: Vec<(Side, usize, usize)> = Vec::new(); // (hand, first index, last index)
     for side in Side::BOTH {
@@ -700,7 +694,7 @@ pub fn allocate_arms(
                     p.frame as f64 / sampled.clock.rate_hz,
                     distance,
                     arm.as_str(),
-                    robots.reach_m
+                    robots.reach_m()
                 )));
             }
         }
@@ -769,10 +763,7 @@ mod tests {
     }
 
     fn robots() -> Robots {
-        Robots {
-            bases: [at(0.0, -0.4), at(0.0, 0.4)],
-            reach_m: PANDA_REACH_M,
-        }
+        Robots::at([at(0.0, -0.4), at(0.0, 0.4)])
     }
 
     #[test]

@@ -29,6 +29,18 @@ pub struct Robots {
 }
 
 impl Robots {
+    /// How far a Franka Panda reaches from its base (m): Franka's datasheet figure, which the
+    /// compiler's arm allocation and reach warnings use.
+    pub const REACH_M: f64 = 0.855;
+
+    /// Two Pandas with their bases at `bases` (`arm_x`, `arm_y`), starting at the ready pose.
+    pub fn at(bases: [Pose; 2]) -> Robots {
+        Robots {
+            bases,
+            start: [HOME, HOME],
+        }
+    }
+
     /// Two Pandas 0.6 m apart on a table at height `table_z`, facing +x, at the ready pose.
     pub fn side_by_side(table_z: f64) -> Robots {
         let base = |y: f64| {
@@ -37,10 +49,12 @@ impl Robots {
                 UnitQuaternion::identity(),
             )
         };
-        Robots {
-            bases: [base(-0.3), base(0.3)],
-            start: [HOME, HOME],
-        }
+        Robots::at([base(-0.3), base(0.3)])
+    }
+
+    /// How far each arm reaches from its base (m).
+    pub fn reach_m(&self) -> f64 {
+        Robots::REACH_M
     }
 
     /// The base pose of `arm`.
