@@ -1,7 +1,7 @@
 //! The parameter registry: every tunable number of the pipeline, by stage, each declared once
 //! (with `duet_stdlib::declare_parameters!`) beside the code that reads it.
 //!
-//! The manifest's `[analysis]` table, the command line, the report's parameter table, the
+//! The manifest's `[analysis]` and `[runtime]` tables, the command line, the report's parameter table, the
 //! evaluation's `--set` and the book all go through [`Parameters`]: a name the registry does
 //! not list cannot be set, and a field the registry lists cannot be missed.
 
@@ -36,12 +36,32 @@ impl Stage {
         }
     }
 
-    /// True when the manifest's `[analysis]` table sets this stage's parameters.
-    pub fn in_manifest(self) -> bool {
+    /// The manifest table that sets this stage's parameters: `analysis` for the compiler's,
+    /// `runtime` for the runtime's.
+    pub fn manifest_table(self) -> &'static str {
         match self {
-            Stage::Conditioning | Stage::Analysis | Stage::Coordination => true,
-            Stage::Runtime => false,
+            Stage::Conditioning | Stage::Analysis | Stage::Coordination => "analysis",
+            Stage::Runtime => "runtime",
         }
+    }
+
+    /// The values this stage's parameters may take, as the manifest's error says it.
+    /// Conditioning's and the runtime's sampling and speed scale must be positive (a zero
+    /// window or time step would never end); every other one is a length, a time, a rate or
+    /// an amount of information, ≥ 0.
+    fn allows(self, name: &str, value: f64) -> Result<(), &'static str> {
+        let positive = self == Stage::Conditioning || matches!(name, "sample_dt_s" | "speed_scale");
+        if !value.is_finite() || value < 0.0 || (positive && value == 0.0) {
+            return Err(if positive {
+                "a positive number"
+            } else {
+                "a number ≥ 0"
+            });
+        }
+        if name == "speed_scale" && value > 1.0 {
+            return Err("a number in (0, 1]: a scale above 1 would plan beyond the Panda's limits");
+        }
+        Ok(())
     }
 }
 
@@ -114,43 +134,58 @@ impl Parameters {
         }
     }
 
-    /// The names the manifest's `[analysis]` table accepts, in registry order.
-    pub fn manifest_names() -> Vec<&'static str> {
+    /// The names the manifest's table `[table]` accepts, in registry order.
+    pub fn manifest_names(table: &str) -> Vec<&'static str> {
         Parameters::registry()
             .into_iter()
-            .filter(|entry| entry.stage.in_manifest())
+            .filter(|entry| entry.stage.manifest_table() == table)
             .map(|entry| entry.parameter.name)
             .collect()
     }
 
-    /// Applies the manifest's `[analysis]` table: every value in range (conditioning ones
-    /// positive, the rest ≥ 0: each is a length, a time, a rate or an amount of information),
-    /// then every key known, then set.
+    /// Applies the manifest's `[analysis]` and `[runtime]` tables: every value in its
+    /// stage's range ([`Stage::allows`]), then every key known in its table, then set. A
+    /// rejected manifest sets nothing.
     pub fn apply_manifest(&mut self, manifest: &ManifestFile) -> Result<(), ReadError> {
-        let values = &manifest.manifest.analysis.values;
-        for (name, value) in values {
-            let value = *value.get_ref();
-            let positive =
-                Parameters::entry(name).is_some_and(|entry| entry.stage == Stage::Conditioning);
-            if !(value.is_finite() && (value > 0.0 || (!positive && value == 0.0))) {
-                return Err(ReadError::error(
-                    Code::Manifest,
-                    manifest.file.clone(),
-                    Place::Key(format!("[analysis] {name}")),
-                    format!("{value} is not allowed"),
-                )
-                .expected(if positive {
-                    "a positive number"
-                } else {
-                    "a number ≥ 0"
-                }));
+        let tables = [
+            ("analysis", &manifest.manifest.analysis),
+            ("runtime", &manifest.manifest.runtime),
+        ];
+        for (table, values) in tables {
+            for (name, value) in &values.values {
+                let value = *value.get_ref();
+                let stage = Parameters::entry(name).map_or(Stage::Analysis, |entry| entry.stage);
+                if Parameters::entry(name).is_some() && stage.manifest_table() != table {
+                    return Err(manifest
+                        .error_at(
+                            &values.values[name].span(),
+                            format!("'{name}' is not set in [{table}]"),
+                        )
+                        .or_code(Code::Manifest)
+                        .expected(format!(
+                            "it in [{}], the table of the {} parameters",
+                            stage.manifest_table(),
+                            stage.as_str()
+                        )));
+                }
+                if let Err(expected) = stage.allows(name, value) {
+                    return Err(ReadError::error(
+                        Code::Manifest,
+                        manifest.file.clone(),
+                        Place::Key(format!("[{table}] {name}")),
+                        format!("{value} is not allowed"),
+                    )
+                    .expected(expected));
+                }
             }
+            manifest
+                .check_parameter_keys(table, values, &Parameters::manifest_names(table))
+                .map_err(|error| error.or_code(Code::Manifest))?;
         }
-        manifest
-            .check_analysis_keys(&Parameters::manifest_names())
-            .map_err(|error| error.or_code(Code::Manifest))?;
-        for (name, value) in values {
-            self.set(name, *value.get_ref());
+        for (_, values) in tables {
+            for (name, value) in &values.values {
+                self.set(name, *value.get_ref());
+            }
         }
         Ok(())
     }
@@ -165,8 +200,9 @@ impl Parameters {
              Every tunable number of Duet, as `duet parameters` prints it from the registry\n\
              (`compiler/driver/src/registry.rs`; each parameter is declared once, beside the pass\n\
              that reads it). The conditioning, analysis and coordination parameters can be set in\n\
-             the manifest's `[analysis]` table (see \"The scene manifest\"); the chapters on each\n\
-             stage give the measurements behind the defaults.\n",
+             the manifest's `[analysis]` table, the runtime's in its `[runtime]` table (see \"The\n\
+             scene manifest\"); the chapters on each stage give the measurements behind the\n\
+             defaults.\n",
         );
         let registry = Parameters::registry();
         for stage in [
@@ -262,6 +298,50 @@ mod tests {
     }
 
     #[test]
+    fn the_runtime_table_sets_the_runtime_and_only_it() {
+        let manifest = |text: &str| duet_frontend::manifest::parse("s.toml", text).unwrap();
+        let mut parameters = Parameters::default();
+        parameters
+            .apply_manifest(&manifest(
+                "[runtime]\nspeed_scale = 0.25\nmin_arm_distance_m = 0.08\n",
+            ))
+            .unwrap();
+        assert_eq!(parameters.runtime.speed_scale, 0.25);
+        assert_eq!(parameters.runtime.min_arm_distance_m, 0.08);
+
+        let mut parameters = Parameters::default();
+        let error = parameters
+            .apply_manifest(&manifest("[runtime]\nspeed_scale = 2\n"))
+            .unwrap_err();
+        assert_eq!(error.code, Code::Manifest);
+        assert!(error.to_string().contains("(0, 1]"), "{error}");
+        let error = parameters
+            .apply_manifest(&manifest("[runtime]\nsample_dt_s = 0\n"))
+            .unwrap_err();
+        assert!(error.to_string().contains("a positive number"), "{error}");
+        let error = parameters
+            .apply_manifest(&manifest("\n[analysis]\nspeed_scale = 0.5\n"))
+            .unwrap_err();
+        assert_eq!(
+            error.to_string(),
+            "s.toml:3: 'speed_scale' is not set in [analysis]; expected it in [runtime], the table of the runtime parameters"
+        );
+        let error = parameters
+            .apply_manifest(&manifest("[runtime]\nwindow_s = 0.5\n"))
+            .unwrap_err();
+        assert!(error.to_string().contains("[analysis]"), "{error}");
+        let error = parameters
+            .apply_manifest(&manifest("[runtime]\nspeed = 0.5\n"))
+            .unwrap_err();
+        assert!(
+            error.to_string().contains("unknown key 'speed' in [runtime]")
+                && error.to_string().contains("did you mean 'speed_scale'?"),
+            "{error}"
+        );
+        assert_eq!(parameters, Parameters::default());
+    }
+
+    #[test]
     fn the_registry_covers_every_stage() {
         let registry = Parameters::registry();
         for (stage, name) in [
@@ -283,7 +363,8 @@ mod tests {
             Parameters::entry("rate_hz").map(|entry| entry.parameter.default),
             Some(None)
         );
-        assert!(!Parameters::manifest_names().contains(&"min_arm_distance_m"));
+        assert!(!Parameters::manifest_names("analysis").contains(&"min_arm_distance_m"));
+        assert!(Parameters::manifest_names("runtime").contains(&"min_arm_distance_m"));
         assert!(!Parameters::default().set("no_such_parameter", 1.0));
     }
 }

@@ -18,6 +18,9 @@
 //!
 //! [analysis]
 //! max_gap_s = 0.25
+//!
+//! [runtime]                # what the simulated arms do (duet simulate)
+//! speed_scale = 0.3
 //! ```
 //!
 //! Every table is optional. An unknown key is an error that names its line and suggests the
@@ -48,9 +51,13 @@ pub struct Manifest {
     /// The two robot arms.
     #[serde(default)]
     pub robots: Robots,
-    /// Overrides of analysis parameters.
+    /// Overrides of analysis parameters (conditioning, detection, coordination).
     #[serde(default)]
-    pub analysis: Analysis,
+    pub analysis: ParameterTable,
+    /// Overrides of the runtime's parameters (`duet simulate`, the report's replica, and the
+    /// compiler's grasp retargeting, which plans for the same arms).
+    #[serde(default)]
+    pub runtime: ParameterTable,
 }
 
 /// `[hands]`.
@@ -106,20 +113,20 @@ pub struct Robot {
     pub host: Option<String>,
 }
 
-/// `[analysis]`: parameter overrides by name, each a number in the physical unit its name
-/// ends with (`_s`, `_m`, `_bits`, `_m_per_s`, `_hz`).
+/// `[analysis]` or `[runtime]`: parameter overrides by name, each a number in the physical
+/// unit its name ends with (`_s`, `_m`, `_bits`, `_m_per_s`, `_hz`).
 ///
 /// The names, their units and ranges belong to the passes that read them: the driver's
-/// parameter registry checks them (with [`ManifestFile::check_analysis_keys`], which reports
+/// parameter registry checks them (with [`ManifestFile::check_parameter_keys`], which reports
 /// an unknown name at its line with the closest valid one) and sets them.
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(transparent)]
-pub struct Analysis {
+pub struct ParameterTable {
     /// Every override, by name.
     pub values: BTreeMap<String, Spanned<f64>>,
 }
 
-impl Analysis {
+impl ParameterTable {
     /// The override of `name`, if the manifest sets it.
     pub fn get(&self, name: &str) -> Option<f64> {
         self.values.get(name).map(|value| *value.get_ref())
@@ -148,10 +155,15 @@ impl ManifestFile {
         ReadError::new(self.file.clone(), Place::Line(self.line_of(span)), message)
     }
 
-    /// Checks that every `[analysis]` key is one of `valid` (the conditioning keys and those
-    /// of the analysis passes); an unknown key is an error at its line naming the closest.
-    pub fn check_analysis_keys(&self, valid: &[&str]) -> Result<(), ReadError> {
-        for (key, value) in &self.manifest.analysis.values {
+    /// Checks that every key of the parameter table `[name]` (`table`) is one of `valid`; an
+    /// unknown key is an error at its line naming the closest.
+    pub fn check_parameter_keys(
+        &self,
+        name: &str,
+        table: &ParameterTable,
+        valid: &[&str],
+    ) -> Result<(), ReadError> {
+        for (key, value) in &table.values {
             if valid.contains(&key.as_str()) {
                 continue;
             }
@@ -160,7 +172,7 @@ impl ManifestFile {
                 expected.push_str(&format!(" (did you mean '{closest}'?)"));
             }
             return Err(self
-                .error_at(&value.span(), format!("unknown key '{key}' in [analysis]"))
+                .error_at(&value.span(), format!("unknown key '{key}' in [{name}]"))
                 .expected(expected));
         }
         Ok(())
@@ -198,7 +210,7 @@ pub fn parse(file: &str, text: &str) -> Result<ManifestFile, ReadError> {
 
 /// Valid keys of each table, for suggestions.
 const TABLE_KEYS: &[(&str, &[&str])] = &[
-    ("", &["hands", "units", "objects", "robots", "analysis"]),
+    ("", &["hands", "units", "objects", "robots", "analysis", "runtime"]),
     ("hands", &["right", "left"]),
     ("units", &["length"]),
     ("objects", &["ignore", "aliases"]),
@@ -328,10 +340,12 @@ max_gap_s = 0.3
         let error = parse("s.toml", "[hand]\nright = \"R\"\n").unwrap_err();
         assert_eq!(
             error.to_string(),
-            "s.toml:1: unknown table 'hand'; expected one of hands, units, objects, robots, analysis (did you mean 'hands'?)"
+            "s.toml:1: unknown table 'hand'; expected one of hands, units, objects, robots, analysis, runtime (did you mean 'hands'?)"
         );
         let parsed = parse("s.toml", "[analysis]\nmax_gap = 1.0\n").unwrap();
-        let error = parsed.check_analysis_keys(&["max_gap_s"]).unwrap_err();
+        let error = parsed
+            .check_parameter_keys("analysis", &parsed.manifest.analysis, &["max_gap_s"])
+            .unwrap_err();
         assert!(
             error.to_string().contains("did you mean 'max_gap_s'?"),
             "{error}"
