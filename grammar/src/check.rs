@@ -1,16 +1,18 @@
 //! Checking a program: parse it and its imports, resolve names (trees, subtree definitions,
 //! the catalog, the prelude, declared objects), type every argument and lower it (`lower.rs`),
-//! then check the lowered, expanded plan the way it runs: blackboard keys written before they
-//! are read, no arm in two branches of a parallel at once, nothing released or held that the
-//! arm does not hold (along sequences, through `run`), names unique.
+//! then check the lowered, expanded plan the way it runs with the backends' own rules
+//! (`duet_backends::validate::flow`: blackboard keys written before they are read, no arm in
+//! two branches of a parallel at once, nothing released or held that the arm does not hold,
+//! names unique), shown at the span of the node that breaks them.
 //!
 //! A program that passes lowers to a plan that `duet_backends::validate` accepts.
 
 use std::collections::{BTreeMap, BTreeSet};
 
 use codespan_reporting::diagnostic::{Diagnostic, Label};
-use duet_ir::{Plan, PlanNode, PlanTree, PortValue};
-use duet_stdlib::catalog::{self, Direction, NodeId, PortType, port};
+use duet_backends::validate::{FlowProblem, NodeRef};
+use duet_ir::{Plan, PlanTree};
+use duet_stdlib::catalog::{self, NodeId};
 
 use crate::ast::{self, Body, Item, NodeKind, Span};
 use crate::lower::{Ctx, Def, Library, Lowerer, error, suggest};
@@ -305,22 +307,12 @@ pub(crate) fn check_with_prelude(
             report,
         });
     }
-    let mut flow = Flow {
-        plan: &plan,
+    let located = Located {
         spans: &spans,
         fallback: (main, Span::default()),
-        diagnostics: Vec::new(),
-        written: BTreeSet::new(),
-        holding: BTreeSet::new(),
-        stack: Vec::new(),
     };
-    if let Some(root) = plan.trees.first() {
-        flow.stack.push(0);
-        flow.walk(0, &root.root, &mut 0);
-    }
-    flow.unique_names();
-    for diagnostic in flow.diagnostics {
-        report.push(diagnostic);
+    for problem in duet_backends::validate::flow(&plan) {
+        report.push(located.diagnostic(&problem));
     }
     if report.has_errors() {
         return Err(report);
@@ -392,241 +384,58 @@ fn cycle(start: &str, library: &Library) -> Option<Vec<String>> {
     None
 }
 
-/// The checks on the expanded plan, in the order it runs.
-struct Flow<'p> {
-    plan: &'p Plan,
+/// The source spans of the expanded plan's nodes, by tree and pre-order index: where the
+/// problems that `duet_backends::validate::flow` finds are shown.
+struct Located<'p> {
     spans: &'p [Vec<(FileId, Span)>],
     fallback: (FileId, Span),
-    diagnostics: Vec<Diagnostic<FileId>>,
-    /// Keys some node has written so far.
-    written: BTreeSet<String>,
-    /// (arm, object) grasped and not released so far.
-    holding: BTreeSet<(String, String)>,
-    /// Trees being run, outermost first.
-    stack: Vec<usize>,
 }
 
-fn literal<'p>(ports: &'p [(String, PortValue)], name: &str) -> Option<&'p str> {
-    ports.iter().find_map(|(port, value)| match value {
-        PortValue::Literal(text) if port == name => Some(text.as_str()),
-        PortValue::Literal(_) | PortValue::Key(_) => None,
-    })
-}
-
-fn arm_ports(id: &str, ports: &[(String, PortValue)]) -> Vec<String> {
-    let Some(node) = catalog::node(id) else {
-        return Vec::new();
-    };
-    ports
-        .iter()
-        .filter_map(|(name, value)| {
-            let port = node.ports.iter().find(|port| port.name == name)?;
-            match value {
-                PortValue::Literal(arm) if port.kind == PortType::Arm => Some(arm.clone()),
-                PortValue::Literal(_) | PortValue::Key(_) => None,
-            }
-        })
-        .collect()
-}
-
-impl Flow<'_> {
-    fn span(&self, tree: usize, index: usize) -> (FileId, Span) {
+impl Located<'_> {
+    fn span(&self, at: NodeRef) -> (FileId, Span) {
         self.spans
-            .get(tree)
-            .and_then(|spans| spans.get(index))
+            .get(at.tree)
+            .and_then(|spans| spans.get(at.node))
             .copied()
             .unwrap_or(self.fallback)
     }
 
-    fn tree_index(&self, id: &str) -> Option<usize> {
-        self.plan.trees.iter().position(|tree| tree.id == id)
-    }
-
-    fn walk(&mut self, tree: usize, node: &PlanNode, cursor: &mut usize) {
-        let (file, here) = self.span(tree, *cursor);
-        *cursor += 1;
-        match node {
-            PlanNode::Sequence(children) => {
-                for child in children {
-                    self.walk(tree, child, cursor);
-                }
+    /// The problem as a diagnostic at its node's span.
+    fn diagnostic(&self, problem: &FlowProblem) -> Diagnostic<FileId> {
+        let (file, here) = self.span(problem.at());
+        match problem {
+            FlowProblem::ReadBeforeWrite { port, key, .. } => error(
+                file,
+                here,
+                format!("`{{{key}}}` is read before any node writes it"),
+                format!("`{port}` reads {{{key}}}"),
+                format!(
+                    "write the key first, e.g. DetectObject(object: …, pose: {{{key}}}) earlier in the plan"
+                ),
+            ),
+            FlowProblem::ArmInTwoBranches { first, arm, .. } => {
+                let first = self.span(*first);
+                error(
+                    file,
+                    here,
+                    format!("{arm} is used twice at once: by two branches of a parallel"),
+                    format!("{arm} here"),
+                    "each arm does one thing at a time: give the branches different arms, or run them one after the other in a sequence",
+                )
+                .with_labels(vec![
+                    Label::secondary(first.0, first.1.range())
+                        .with_message(format!("and {arm} here, in another branch")),
+                ])
             }
-            PlanNode::Fallback(children) => {
-                let start = self.holding.clone();
-                let mut after = BTreeSet::new();
-                for child in children {
-                    self.holding = start.clone();
-                    self.walk(tree, child, cursor);
-                    after.extend(self.holding.iter().cloned());
-                }
-                self.holding = if children.is_empty() { start } else { after };
-            }
-            PlanNode::Parallel { children, .. } => {
-                let mut seen: Vec<(String, (FileId, Span))> = Vec::new();
-                let mut probe = *cursor;
-                for child in children {
-                    let mut used = Vec::new();
-                    self.arms(tree, child, &mut probe, &mut used, &mut self.stack.clone());
-                    let mut mine: Vec<(String, (FileId, Span))> = Vec::new();
-                    for (arm, at) in used {
-                        if mine.iter().any(|(seen_arm, _)| *seen_arm == arm) {
-                            continue;
-                        }
-                        if let Some((_, first)) = seen.iter().find(|(seen_arm, _)| *seen_arm == arm)
-                        {
-                            self.diagnostics.push(
-                                error(
-                                    at.0,
-                                    at.1,
-                                    format!("{arm} is used twice at once: by two branches of a parallel"),
-                                    format!("{arm} here"),
-                                    "each arm does one thing at a time: give the branches different arms, or run them one after the other in a sequence",
-                                )
-                                .with_labels(vec![
-                                    Label::secondary(first.0, first.1.range())
-                                        .with_message(format!("and {arm} here, in another branch")),
-                                ]),
-                            );
-                        }
-                        mine.push((arm, at));
-                    }
-                    seen.extend(mine);
-                }
-                let start = self.holding.clone();
-                let mut added = BTreeSet::new();
-                let mut removed = BTreeSet::new();
-                for child in children {
-                    self.holding = start.clone();
-                    self.walk(tree, child, cursor);
-                    added.extend(self.holding.difference(&start).cloned());
-                    removed.extend(start.difference(&self.holding).cloned());
-                }
-                self.holding = start.difference(&removed).cloned().chain(added).collect();
-            }
-            PlanNode::Retry { child, .. } | PlanNode::Timeout { child, .. } => {
-                self.walk(tree, child, cursor);
-            }
-            PlanNode::SubTree(id) => {
-                let Some(index) = self.tree_index(id) else {
-                    return;
-                };
-                if self.stack.contains(&index) {
-                    self.diagnostics.push(error(
-                        file,
-                        here,
-                        format!("tree `{id}` runs itself"),
-                        "runs a tree that is already running",
-                        "a tree cannot include itself: use `retry` to repeat",
-                    ));
-                    return;
-                }
-                let Some(root) = self.plan.trees.get(index).map(|tree| &tree.root) else {
-                    return;
-                };
-                self.stack.push(index);
-                self.walk(index, root, &mut 0);
-                self.stack.pop();
-            }
-            PlanNode::Call { .. } => {}
-            PlanNode::Leaf { id, ports, .. } => {
-                self.keys(id, ports, (file, here));
-                self.holds(id, ports, (file, here));
-            }
-        }
-    }
-
-    /// The arms `node` uses (literal arm ports), each with where.
-    fn arms(
-        &self,
-        tree: usize,
-        node: &PlanNode,
-        cursor: &mut usize,
-        out: &mut Vec<(String, (FileId, Span))>,
-        stack: &mut Vec<usize>,
-    ) {
-        let here = self.span(tree, *cursor);
-        *cursor += 1;
-        match node {
-            PlanNode::Sequence(children)
-            | PlanNode::Fallback(children)
-            | PlanNode::Parallel { children, .. } => {
-                for child in children {
-                    self.arms(tree, child, cursor, out, stack);
-                }
-            }
-            PlanNode::Retry { child, .. } | PlanNode::Timeout { child, .. } => {
-                self.arms(tree, child, cursor, out, stack);
-            }
-            PlanNode::SubTree(id) => {
-                let Some(index) = self.tree_index(id) else {
-                    return;
-                };
-                if stack.contains(&index) {
-                    return;
-                }
-                let Some(root) = self.plan.trees.get(index).map(|tree| &tree.root) else {
-                    return;
-                };
-                stack.push(index);
-                let mut inner = Vec::new();
-                self.arms(index, root, &mut 0, &mut inner, stack);
-                stack.pop();
-                // Inside another tree: point at the `run`.
-                out.extend(inner.into_iter().map(|(arm, _)| (arm, here)));
-            }
-            PlanNode::Call { .. } => {}
-            PlanNode::Leaf { id, ports, .. } => {
-                out.extend(arm_ports(id, ports).into_iter().map(|arm| (arm, here)));
-            }
-        }
-    }
-
-    fn keys(&mut self, id: &str, ports: &[(String, PortValue)], at: (FileId, Span)) {
-        let node = catalog::node(id);
-        for (port_name, value) in ports {
-            let PortValue::Key(key) = value else { continue };
-            let output = node
-                .and_then(|node| node.ports.iter().find(|port| port.name == port_name))
-                .is_some_and(|port| port.direction == Direction::Output);
-            if output {
-                self.written.insert(key.clone());
-            } else if !self.written.contains(key) {
-                self.diagnostics.push(error(
-                    at.0,
-                    at.1,
-                    format!("`{{{key}}}` is read before any node writes it"),
-                    format!("`{port_name}` reads {{{key}}}"),
-                    format!(
-                        "write the key first, e.g. DetectObject(object: …, pose: {{{key}}}) earlier in the plan"
-                    ),
-                ));
-                // Said once.
-                self.written.insert(key.clone());
-            }
-        }
-    }
-
-    fn holds(&mut self, id: &str, ports: &[(String, PortValue)], at: (FileId, Span)) {
-        let (Some(arm), Some(object)) = (literal(ports, port::ARM), literal(ports, port::OBJECT))
-        else {
-            return;
-        };
-        let Some(which) = NodeId::parse(id) else {
-            return;
-        };
-        let key = (arm.to_owned(), object.to_owned());
-        let word = crate::print::word(object);
-        match which {
-            NodeId::Grasp => {
-                self.holding.insert(key);
-            }
-            NodeId::Release | NodeId::KeepGrasp if !self.holding.contains(&key) => {
-                let holder = self
-                    .holding
-                    .iter()
-                    .find(|(_, held)| held == object)
-                    .map(|(holder, _)| holder.clone());
-                let (message, label) = if which == NodeId::Release {
+            FlowProblem::NotHeld {
+                node,
+                arm,
+                object,
+                holder,
+                ..
+            } => {
+                let word = crate::print::word(object);
+                let (message, label) = if *node == NodeId::Release {
                     (
                         format!("{arm} releases {word}, which it does not hold"),
                         "released here",
@@ -641,72 +450,28 @@ impl Flow<'_> {
                     Some(holder) => format!("{holder} holds {word} here: use {holder}"),
                     None => format!("grasp it first: Grasp(arm: {arm}, object: {word})"),
                 };
-                self.diagnostics
-                    .push(error(at.0, at.1, message, label, help));
-                if which == NodeId::Release {
-                    self.holding.remove(&key);
-                }
+                error(file, here, message, label, help)
             }
-            NodeId::Release => {
-                self.holding.remove(&key);
-            }
-            // Neither takes nor lets go of a grasp.
-            NodeId::KeepGrasp
-            | NodeId::DetectObject
-            | NodeId::AtPose
-            | NodeId::ExecuteTrajectory
-            | NodeId::ExecCoordinatedTrajectory
-            | NodeId::ObjectAt
-            | NodeId::MotionPattern => {}
-        }
-    }
-
-    fn unique_names(&mut self) {
-        let mut first: BTreeMap<&str, (FileId, Span)> = BTreeMap::new();
-        for (index, tree) in self.plan.trees.iter().enumerate() {
-            let mut cursor = 0;
-            let mut leaves = Vec::new();
-            collect_leaves(&tree.root, &mut cursor, &mut leaves);
-            for (name, at) in leaves {
-                let at = self.span(index, at);
-                if let Some(earlier) = first.get(name) {
-                    self.diagnostics.push(
-                        error(
-                            at.0,
-                            at.1,
-                            format!("two nodes are named `{name}`"),
-                            "this one",
-                            "names are unique in a plan: rename one (`as …`), or leave `as …` out for the default name",
-                        )
-                        .with_labels(vec![
-                            Label::secondary(earlier.0, earlier.1.range())
-                                .with_message("and this one"),
-                        ]),
-                    );
-                } else {
-                    first.insert(name, at);
-                }
+            FlowProblem::TreeRunsItself { id, .. } => error(
+                file,
+                here,
+                format!("tree `{id}` runs itself"),
+                "runs a tree that is already running",
+                "a tree cannot include itself: use `retry` to repeat",
+            ),
+            FlowProblem::DuplicateName { first, name, .. } => {
+                let earlier = self.span(*first);
+                error(
+                    file,
+                    here,
+                    format!("two nodes are named `{name}`"),
+                    "this one",
+                    "names are unique in a plan: rename one (`as …`), or leave `as …` out for the default name",
+                )
+                .with_labels(vec![
+                    Label::secondary(earlier.0, earlier.1.range()).with_message("and this one"),
+                ])
             }
         }
-    }
-}
-
-/// The leaves' names with their pre-order index.
-fn collect_leaves<'p>(node: &'p PlanNode, cursor: &mut usize, out: &mut Vec<(&'p str, usize)>) {
-    let index = *cursor;
-    *cursor += 1;
-    match node {
-        PlanNode::Sequence(children)
-        | PlanNode::Fallback(children)
-        | PlanNode::Parallel { children, .. } => {
-            for child in children {
-                collect_leaves(child, cursor, out);
-            }
-        }
-        PlanNode::Retry { child, .. } | PlanNode::Timeout { child, .. } => {
-            collect_leaves(child, cursor, out);
-        }
-        PlanNode::SubTree(_) | PlanNode::Call { .. } => {}
-        PlanNode::Leaf { name, .. } => out.push((name.as_str(), index)),
     }
 }
