@@ -785,6 +785,20 @@ fn plan_files_that_do_not_check_are_errors_naming_the_place() {
         "compile_bad_unknown_node_xml",
         format!("exit status {}\n--- stderr\n{}", run.status, run.stderr)
     );
+    // Imported XML meets the same plan rules as the DSL and lowered plans.
+    let run = duet(&[
+        "compile",
+        "tests/data/xml/bad_arm_in_two_branches.xml",
+        "--emit",
+        "dsl",
+    ]);
+    assert_eq!(run.status, 1, "{}{}", run.stdout, run.stderr);
+    assert!(
+        run.stderr
+            .contains("plan node 'to_pan': arm_x is used by two branches of a parallel at once"),
+        "{}",
+        run.stderr
+    );
     let run = duet(&["compile", "tests/data/dsl/bad_unknown_node.duet"]);
     assert_eq!(run.status, 1, "{}", run.stderr);
     assert!(

@@ -100,7 +100,7 @@ pub(crate) fn check_with_prelude(
         let parsed = match crate::parse::parse_file(&file_text, file) {
             Ok(parsed) => parsed,
             Err(diagnostic) => {
-                report.push(*diagnostic);
+                report.push_coded(duet_ir::Code::Syntax, *diagnostic);
                 continue;
             }
         };
@@ -312,7 +312,7 @@ pub(crate) fn check_with_prelude(
         fallback: (main, Span::default()),
     };
     for problem in duet_backends::validate::flow(&plan) {
-        report.push(located.diagnostic(&problem));
+        report.push_coded(problem.code(), located.diagnostic(&problem));
     }
     if report.has_errors() {
         return Err(report);

@@ -49,7 +49,7 @@ pub fn parse(name: &str, text: &str) -> Result<ast::File, Report> {
     let mut report = Report::default();
     let file = report.add_file(name, text);
     parse::parse_file(text, file).map_err(|diagnostic| {
-        report.push(*diagnostic);
+        report.push_coded(duet_ir::Code::Syntax, *diagnostic);
         report
     })
 }

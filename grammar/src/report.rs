@@ -5,6 +5,7 @@
 use codespan_reporting::diagnostic::{Diagnostic, Severity};
 use codespan_reporting::files::SimpleFiles;
 use codespan_reporting::term;
+use duet_ir::Code;
 
 /// A file of a [`Report`], as codespan-reporting numbers them.
 pub type FileId = usize;
@@ -50,12 +51,22 @@ impl Loader for NoImports {
 pub struct Report {
     pub(crate) files: SimpleFiles<String, String>,
     pub(crate) diagnostics: Vec<Diagnostic<FileId>>,
+    /// The rule of each diagnostic, as `duet_ir::Code` names the rules every source shares.
+    pub(crate) codes: Vec<Code>,
 }
 
 impl Report {
     /// The diagnostics, in the order found.
     pub fn diagnostics(&self) -> &[Diagnostic<FileId>] {
         &self.diagnostics
+    }
+
+    /// The rule of each diagnostic, in the same order: [`Code::Syntax`], the plan rules that
+    /// `duet_backends::validate` shares ([`Code::ReadBeforeWrite`], [`Code::ArmInTwoBranches`],
+    /// [`Code::NotHeld`], [`Code::TreeRunsItself`], [`Code::DuplicateName`]), else
+    /// [`Code::PlanFile`]. Tests and tools match on these, not on the text.
+    pub fn codes(&self) -> &[Code] {
+        &self.codes
     }
 
     /// Whether any diagnostic is an error.
@@ -87,9 +98,14 @@ impl Report {
     }
 
     pub(crate) fn push(&mut self, diagnostic: Diagnostic<FileId>) {
+        self.push_coded(Code::PlanFile, diagnostic);
+    }
+
+    pub(crate) fn push_coded(&mut self, code: Code, diagnostic: Diagnostic<FileId>) {
         // The same problem reached twice (a tree run twice) is said once.
         if !self.diagnostics.contains(&diagnostic) {
             self.diagnostics.push(diagnostic);
+            self.codes.push(code);
         }
     }
 }

@@ -74,6 +74,43 @@ fn every_bad_program_is_rejected_with_its_diagnostics() {
     }
 }
 
+/// The rules of a plan as it runs are one set, the backends' validator's: each bad program
+/// breaks its rule with its code in the checker, and the same program lowered without the
+/// checker's run checks is refused by `duet_backends::validate` with the same code.
+#[test]
+fn the_checker_and_the_validator_apply_the_same_plan_rules() {
+    use duet_ir::Code;
+    for (name, code) in [
+        ("bad_arm_twice_in_parallel", Code::ArmInTwoBranches),
+        ("bad_duplicate_name", Code::DuplicateName),
+        ("bad_keep_grasp_not_held", Code::NotHeld),
+        ("bad_key_read_before_written", Code::ReadBeforeWrite),
+        ("bad_release_not_held", Code::NotHeld),
+        ("bad_release_wrong_arm", Code::NotHeld),
+        ("bad_tree_runs_itself", Code::TreeRunsItself),
+    ] {
+        let path = format!("tests/data/dsl/{name}.duet");
+        let text = read(&path);
+        let report = duet_dsl::check(&path, &text, &mut loader).expect_err("rejected");
+        assert!(
+            report.codes().contains(&code),
+            "{name}: {:?}",
+            report.codes()
+        );
+        if code == Code::TreeRunsItself {
+            // The validator's structural walk refuses the endless tree first.
+            continue;
+        }
+        let lowered = duet_dsl::lower(&path, &text, &mut loader)
+            .unwrap_or_else(|report| panic!("{name} lowers: {report}"));
+        let error = duet_backends::validate(lowered.into_plan()).expect_err(name);
+        assert_eq!(error.code, code, "{name}: {error}");
+    }
+    let path = "tests/data/dsl/bad_syntax_missing_brace.duet";
+    let report = duet_dsl::check(path, &read(path), &mut loader).expect_err("rejected");
+    assert_eq!(report.codes(), [Code::Syntax]);
+}
+
 #[test]
 fn every_example_checks_validates_and_is_formatted() {
     let examples = files_ending("examples/dsl", ".duet");

@@ -84,6 +84,34 @@ fn a_groot_tree_of_catalog_nodes_reads_back() {
     assert_eq!(back.plan(), &plan, "{text}");
 }
 
+/// Imported XML is checked by the one validator, with the same rules as a DSL program: both
+/// branches of this parallel drive `arm_x`.
+#[test]
+fn an_imported_plan_with_an_arm_in_two_parallel_branches_is_rejected() {
+    let xml = r#"<root BTCPP_format="4" main_tree_to_execute="Main">
+  <BehaviorTree ID="Main">
+    <Sequence>
+      <DetectObject object="cup" pose="{cup_pose}"/>
+      <Parallel success_count="2" failure_count="1">
+        <ExecuteTrajectory name="one" arm="arm_x" target="{cup_pose}"/>
+        <Sequence>
+          <Grasp name="two" arm="arm_x" object="cup"/>
+        </Sequence>
+      </Parallel>
+    </Sequence>
+  </BehaviorTree>
+</root>"#;
+    let plan = duet_dsl::import_xml(xml).unwrap_or_else(|error| panic!("{error}"));
+    let error = duet_backends::validate(plan.clone()).expect_err("arm_x twice at once");
+    assert_eq!(error.code, duet_ir::Code::ArmInTwoBranches);
+    assert_eq!(error.node, "two");
+    // The same plan as a program: the same rule, shown at its span.
+    let text = duet_dsl::print(&plan);
+    let report = duet_dsl::check("imported.duet", &text, &mut duet_dsl::NoImports)
+        .expect_err("the checker applies the same rule");
+    assert_eq!(report.codes(), [duet_ir::Code::ArmInTwoBranches]);
+}
+
 #[test]
 fn what_duet_does_not_read_is_an_error_naming_the_node_and_line() {
     let tree = |body: &str| {

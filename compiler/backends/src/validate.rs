@@ -9,7 +9,7 @@
 
 use std::collections::{BTreeMap, BTreeSet};
 
-use duet_ir::{Plan, PlanNode, PortValue};
+use duet_ir::{Code, Plan, PlanNode, PortValue};
 use duet_stdlib::catalog::{self, Direction, NodeId, PortType, port};
 
 /// A plan that [`validate`] accepted.
@@ -27,6 +27,9 @@ impl ValidPlan {
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error("plan node '{node}': {problem}")]
 pub struct PlanError {
+    /// The rule: [`Code::InvalidPlan`] for the catalog's and BehaviorTree.CPP's, a finer code
+    /// for each rule of [`flow`].
+    pub code: Code,
     /// The node's name (or ID).
     pub node: String,
     /// What is wrong.
@@ -44,6 +47,7 @@ pub fn validate(plan: Plan) -> Result<ValidPlan, PlanError> {
             continue;
         };
         let bad = |problem: String| PlanError {
+            code: Code::InvalidPlan,
             node: name.clone(),
             problem,
         };
@@ -114,6 +118,7 @@ fn check_structure(plan: &Plan) -> Result<(), PlanError> {
             | PlanNode::Parallel { children, .. } => {
                 if children.is_empty() {
                     return Err(PlanError {
+                        code: Code::InvalidPlan,
                         node: "a control node".into(),
                         problem:
                             "it needs at least one child (BehaviorTree.CPP refuses empty ones)"
@@ -124,6 +129,7 @@ fn check_structure(plan: &Plan) -> Result<(), PlanError> {
                     && *success > children.len()
                 {
                     return Err(PlanError {
+                        code: Code::InvalidPlan,
                         node: "Parallel".into(),
                         problem: format!(
                             "success_count {success} exceeds its {} children",
@@ -138,6 +144,7 @@ fn check_structure(plan: &Plan) -> Result<(), PlanError> {
             PlanNode::Retry { attempts, child } => {
                 if *attempts == Some(0) {
                     return Err(PlanError {
+                        code: Code::InvalidPlan,
                         node: "RetryUntilSuccessful".into(),
                         problem: "it needs at least one attempt".into(),
                     });
@@ -146,18 +153,21 @@ fn check_structure(plan: &Plan) -> Result<(), PlanError> {
             }
             PlanNode::Timeout { child, .. } => walk(child, plan, depth),
             PlanNode::Call { tree, .. } => Err(PlanError {
+                code: Code::InvalidPlan,
                 node: tree.clone(),
                 problem: "the call of a standard subtree was not expanded".into(),
             }),
             PlanNode::SubTree(id) => {
                 let Some(tree) = plan.trees.iter().find(|tree| tree.id == *id) else {
                     return Err(PlanError {
+                        code: Code::InvalidPlan,
                         node: id.clone(),
                         problem: "the subtree is not defined".into(),
                     });
                 };
                 if depth > plan.trees.len() {
                     return Err(PlanError {
+                        code: Code::InvalidPlan,
                         node: id.clone(),
                         problem: "the subtree includes itself".into(),
                     });
@@ -169,6 +179,7 @@ fn check_structure(plan: &Plan) -> Result<(), PlanError> {
     }
     let Some(main) = plan.trees.first() else {
         return Err(PlanError {
+            code: Code::InvalidPlan,
             node: "Main".into(),
             problem: "the plan has no tree".into(),
         });
@@ -239,6 +250,17 @@ pub enum FlowProblem {
 }
 
 impl FlowProblem {
+    /// The rule the problem breaks.
+    pub fn code(&self) -> Code {
+        match self {
+            FlowProblem::ReadBeforeWrite { .. } => Code::ReadBeforeWrite,
+            FlowProblem::ArmInTwoBranches { .. } => Code::ArmInTwoBranches,
+            FlowProblem::NotHeld { .. } => Code::NotHeld,
+            FlowProblem::TreeRunsItself { .. } => Code::TreeRunsItself,
+            FlowProblem::DuplicateName { .. } => Code::DuplicateName,
+        }
+    }
+
     /// The node the problem is at.
     pub fn at(&self) -> NodeRef {
         match self {
@@ -289,7 +311,11 @@ impl FlowProblem {
             FlowProblem::TreeRunsItself { .. } => "the subtree includes itself".into(),
             FlowProblem::DuplicateName { .. } => "the name is used twice".into(),
         };
-        PlanError { node, problem }
+        PlanError {
+            code: self.code(),
+            node,
+            problem,
+        }
     }
 }
 

@@ -67,7 +67,7 @@ pub fn read_plan_file(path: &std::path::Path, kind: PlanFile) -> Result<ValidPla
     };
     duet_backends::validate(plan).map_err(|error| {
         ReadError::error(
-            Code::InvalidPlan,
+            error.code,
             &source,
             Place::File,
             format!("the plan is invalid: {error}"),

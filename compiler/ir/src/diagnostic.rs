@@ -104,8 +104,20 @@ pub enum Code {
     EndsHolding,
     /// A plan file (DSL program or BehaviorTree.CPP XML) that does not check.
     PlanFile,
-    /// A plan that the catalog rejects.
+    /// A plan that the catalog rejects, or a malformed control node or subtree.
     InvalidPlan,
+    /// A DSL program that does not parse.
+    Syntax,
+    /// A plan input that reads a blackboard key before any node writes it.
+    ReadBeforeWrite,
+    /// One arm used by two branches of a parallel at once.
+    ArmInTwoBranches,
+    /// A release or kept grasp of an object the arm does not hold.
+    NotHeld,
+    /// A tree that runs itself.
+    TreeRunsItself,
+    /// Two nodes of a plan with one name.
+    DuplicateName,
     /// An output that needs a demonstration, asked of a plan file.
     NeedsDemonstration,
     /// A replica that did not reproduce the demonstration.
@@ -138,6 +150,12 @@ impl Code {
             Code::EndsHolding => "ends-holding",
             Code::PlanFile => "plan-file",
             Code::InvalidPlan => "invalid-plan",
+            Code::Syntax => "syntax",
+            Code::ReadBeforeWrite => "read-before-write",
+            Code::ArmInTwoBranches => "arm-in-two-branches",
+            Code::NotHeld => "not-held",
+            Code::TreeRunsItself => "tree-runs-itself",
+            Code::DuplicateName => "duplicate-name",
             Code::NeedsDemonstration => "needs-demonstration",
             Code::ReplicaFailed => "replica-failed",
             Code::Internal => "internal",
