@@ -79,20 +79,5 @@ pub fn how_to_write(kind: PortType) -> &'static str {
     }
 }
 
-/// Whether `text` is a valid literal of the type: the same rule as the backends' validator.
-pub fn literal_fits(kind: PortType, text: &str) -> bool {
-    match kind {
-        PortType::Arm => text == "arm_x" || text == "arm_y",
-        PortType::Object | PortType::Pattern => !text.is_empty(),
-        PortType::Metres | PortType::Newtons => text.parse::<f64>().is_ok_and(f64::is_finite),
-        PortType::Pose => {
-            let values: Vec<f64> = text
-                .split(';')
-                .filter_map(|part| part.parse().ok())
-                .collect();
-            values.len() == 7
-                && values.iter().all(|v| v.is_finite())
-                && (values[3..].iter().map(|v| v * v).sum::<f64>().sqrt() - 1.0).abs() < 1e-3
-        }
-    }
-}
+/// Whether `text` is a valid literal of the type: the backends' validator's rule.
+pub use duet_backends::validate::literal_fits;

@@ -91,7 +91,9 @@ pub fn validate(plan: Plan) -> Result<ValidPlan, PlanError> {
     Ok(ValidPlan(plan))
 }
 
-fn literal_fits(kind: PortType, text: &str) -> bool {
+/// Whether `text` is a valid literal of a port of type `kind`: an arm's name, a non-empty
+/// object or pattern, a finite number, or a pose `x;y;z;qw;qx;qy;qz` with a unit quaternion.
+pub fn literal_fits(kind: PortType, text: &str) -> bool {
     match kind {
         PortType::Arm => text == "arm_x" || text == "arm_y",
         PortType::Object | PortType::Pattern => !text.is_empty(),

@@ -49,32 +49,19 @@ pub fn load_import(path: &str, importer: &str) -> Result<duet_dsl::Loaded, Strin
         .map_err(|error| format!("{}: {error}", resolved.display()))
 }
 
-/// Runs `duet check`.
-pub fn run(args: &CheckArgs) -> ExitCode {
+/// Runs `work` on each program of `files` (its path, its name as shown, its text) and exits
+/// with status 1 when a file cannot be read or `work` says it failed; every file is tried.
+pub fn each_program(
+    files: &[PathBuf],
+    mut work: impl FnMut(&Path, &str, String) -> bool,
+) -> ExitCode {
     let mut failed = false;
-    for file in &args.files {
+    for file in files {
         let name = file.display().to_string();
-        let text = match std::fs::read_to_string(file) {
-            Ok(text) => text,
+        match std::fs::read_to_string(file) {
+            Ok(text) => failed |= !work(file, &name, text),
             Err(error) => {
                 eprintln!("error: {name}: {error}");
-                failed = true;
-                continue;
-            }
-        };
-        match duet_dsl::check(&name, &text, &mut load_import) {
-            Ok(checked) => {
-                let plan = checked.plan();
-                let count =
-                    |n: usize, what: &str| format!("{n} {what}{}", if n == 1 { "" } else { "s" });
-                println!(
-                    "{name}: ok ({}, {})",
-                    count(plan.trees.len(), "tree"),
-                    count(plan.leaves().len(), "node")
-                );
-            }
-            Err(report) => {
-                eprint!("{}", report.render());
                 failed = true;
             }
         }
@@ -84,4 +71,27 @@ pub fn run(args: &CheckArgs) -> ExitCode {
     } else {
         ExitCode::SUCCESS
     }
+}
+
+/// Runs `duet check`.
+pub fn run(args: &CheckArgs) -> ExitCode {
+    each_program(&args.files, |_, name, text| {
+        match duet_dsl::check(name, &text, &mut load_import) {
+            Ok(checked) => {
+                let plan = checked.plan();
+                let count =
+                    |n: usize, what: &str| format!("{n} {what}{}", if n == 1 { "" } else { "s" });
+                println!(
+                    "{name}: ok ({}, {})",
+                    count(plan.trees.len(), "tree"),
+                    count(plan.leaves().len(), "node")
+                );
+                true
+            }
+            Err(report) => {
+                eprint!("{}", report.render());
+                false
+            }
+        }
+    })
 }

@@ -18,39 +18,25 @@ pub struct FmtArgs {
 
 /// Runs `duet fmt`.
 pub fn run(args: &FmtArgs) -> ExitCode {
-    let mut failed = false;
-    for file in &args.files {
-        let name = file.display().to_string();
-        let text = match std::fs::read_to_string(file) {
-            Ok(text) => text,
-            Err(error) => {
-                eprintln!("error: {name}: {error}");
-                failed = true;
-                continue;
-            }
-        };
-        let formatted = match duet_dsl::format(&name, &text) {
+    crate::check::each_program(&args.files, |file, name, text| {
+        let formatted = match duet_dsl::format(name, &text) {
             Ok(formatted) => formatted,
             Err(report) => {
                 eprint!("{}", report.render());
-                failed = true;
-                continue;
+                return false;
             }
         };
         if formatted == text {
-            continue;
+            return true;
         }
         if args.check {
             println!("{name}");
-            failed = true;
+            false
         } else if let Err(error) = std::fs::write(file, formatted) {
             eprintln!("error: {name}: {error}");
-            failed = true;
+            false
+        } else {
+            true
         }
-    }
-    if failed {
-        ExitCode::from(1)
-    } else {
-        ExitCode::SUCCESS
-    }
+    })
 }
