@@ -2,10 +2,10 @@
 //! (codespan-reporting, no colour), and [`Loader`] is how the caller gives the checker the text
 //! of an imported file (this crate does no IO).
 
-use codespan_reporting::diagnostic::{Diagnostic, Severity};
-use codespan_reporting::files::SimpleFiles;
+use codespan_reporting::diagnostic::{Diagnostic, LabelStyle, Severity};
+use codespan_reporting::files::{Files, SimpleFiles};
 use codespan_reporting::term;
-use duet_ir::Code;
+use duet_ir::{Code, Place};
 
 /// A file of a [`Report`], as codespan-reporting numbers them.
 pub type FileId = usize;
@@ -67,6 +67,53 @@ impl Report {
     /// [`Code::PlanFile`]. Tests and tools match on these, not on the text.
     pub fn codes(&self) -> &[Code] {
         &self.codes
+    }
+
+    /// The diagnostics as the one diagnostic type every source shares: the rule's code, the
+    /// file and span of the primary label, the message, and the help as what was expected.
+    /// (Rendered text, with carets and secondary labels, is [`Report::render`].)
+    pub fn to_diagnostics(&self) -> Vec<duet_ir::Diagnostic> {
+        self.diagnostics
+            .iter()
+            .zip(&self.codes)
+            .map(|(diagnostic, &code)| {
+                let primary = diagnostic
+                    .labels
+                    .iter()
+                    .find(|label| label.style == LabelStyle::Primary);
+                let (file, place) = match primary {
+                    Some(label) => {
+                        let name = self
+                            .files
+                            .get(label.file_id)
+                            .map(|file| file.name().clone())
+                            .unwrap_or_default();
+                        let place = match self.files.location(label.file_id, label.range.start) {
+                            Ok(location) => Place::Span {
+                                line: location.line_number as u64,
+                                column: location.column_number as u64,
+                                bytes: label.range.clone(),
+                            },
+                            Err(_) => Place::File,
+                        };
+                        (name, place)
+                    }
+                    None => (String::new(), Place::File),
+                };
+                let mut typed = duet_ir::Diagnostic::error(code, file, place, &diagnostic.message);
+                if diagnostic.severity < Severity::Error {
+                    typed.severity = duet_ir::Severity::Warning;
+                }
+                if let Some(help) = diagnostic
+                    .notes
+                    .iter()
+                    .find_map(|note| note.strip_prefix("help: "))
+                {
+                    typed = typed.expected(help);
+                }
+                typed
+            })
+            .collect()
     }
 
     /// Whether any diagnostic is an error.

@@ -109,6 +109,20 @@ fn the_checker_and_the_validator_apply_the_same_plan_rules() {
     let path = "tests/data/dsl/bad_syntax_missing_brace.duet";
     let report = duet_dsl::check(path, &read(path), &mut loader).expect_err("rejected");
     assert_eq!(report.codes(), [Code::Syntax]);
+    // As the shared diagnostic type: the rule, the file and the place the rendering shows.
+    let [typed] = report.to_diagnostics().try_into().expect("one diagnostic");
+    assert_eq!(typed.code, Code::Syntax);
+    assert!(typed.is_error());
+    let duet_ir::Place::Span { line, column, .. } = typed.place else {
+        panic!("a span: {typed:?}");
+    };
+    let shown = format!("{path}:{line}:{column}");
+    assert!(
+        report.render().contains(&shown),
+        "{shown} in {}",
+        report.render()
+    );
+    assert!(typed.to_string().starts_with(&shown), "{typed}");
 }
 
 #[test]

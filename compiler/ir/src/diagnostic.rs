@@ -4,7 +4,8 @@
 //!
 //! Rendering is fixed here (`file:place: message; expected …` for errors, the message alone for
 //! warnings, whose messages name their entity and time); the CLI prefixes `error:` or
-//! `warning:`. DSL diagnostics, which have source spans, are rendered with codespan by the DSL.
+//! `warning:`. DSL diagnostics, which have source spans ([`Place::Span`]), are rendered with
+//! codespan by the DSL (`duet_dsl::Report`), which also gives them as this type.
 
 use std::fmt;
 
@@ -42,6 +43,15 @@ pub enum Place {
     },
     /// A key of a TOML document, as a dotted path.
     Key(String),
+    /// A span of a source text (a task program): where it starts, 1-based, and its bytes.
+    Span {
+        /// 1-based line of its start.
+        line: u64,
+        /// 1-based column (in characters) of its start.
+        column: u64,
+        /// Its byte range in the text.
+        bytes: std::ops::Range<usize>,
+    },
 }
 
 /// How bad a diagnostic is.
@@ -284,6 +294,7 @@ impl fmt::Display for Diagnostic {
                 }
             }
             Place::Key(key) => write!(f, ": {key}")?,
+            Place::Span { line, column, .. } => write!(f, ":{line}:{column}")?,
         }
         write!(f, ": {}", self.message)?;
         if let Some(expected) = &self.expected {
