@@ -40,8 +40,8 @@ pub use sampled::{
     Clock, ConditioningReport, EntityConditioning, Gap, RateOrigin, SampledRecording, SampledTrack,
 };
 pub use scene::{
-    Edge, HandGraph, Interaction, InteractionKind, Node, PairSeries, Relation, SceneGraphs,
-    SceneRun, Side, Unity, UnityId,
+    Airborne, Edge, HandGraph, Interaction, InteractionKind, Node, PairSeries, Relation,
+    SceneGraphs, SceneRun, Side, Unity, UnityId,
 };
 pub use timeline::Timeline;
 pub use truth::Truth;

@@ -190,6 +190,23 @@ pub struct PairSeries {
     pub distance_m: Vec<f32>,
 }
 
+/// A stretch in which an object is off every surface it rests on: in the air. At every frame
+/// an object is supported, held or falling; the stretches of an airborne interval in which no
+/// hand holds the object and it is not falling are `unheld`, and the analysis should leave
+/// none.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Airborne {
+    /// The object.
+    pub object: EntityId,
+    /// First frame in the air.
+    pub start: usize,
+    /// One past the last.
+    pub end: usize,
+    /// The stretches (start, end) of it in which no hand holds the object (directly or as a
+    /// member of a unity) and it is not falling.
+    pub unheld: Vec<(usize, usize)>,
+}
+
 /// The scene graphs of a whole recording.
 #[derive(Debug, Clone)]
 pub struct SceneGraphs {
@@ -207,6 +224,9 @@ pub struct SceneGraphs {
     pub runs: Vec<SceneRun>,
     /// Evidence time series for reports.
     pub series: Vec<PairSeries>,
+    /// Every object's stretches in the air, in order of object then time, with the parts no
+    /// hand holds: the label-free check of the analysis.
+    pub airborne: Vec<Airborne>,
 }
 
 impl SceneGraphs {

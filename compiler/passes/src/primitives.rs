@@ -741,6 +741,7 @@ mod tests {
             interactions: Vec::new(),
             runs: Vec::new(),
             series: Vec::new(),
+            airborne: Vec::new(),
         }
     }
 

@@ -117,6 +117,10 @@ pub(super) struct Timing {
     pub speed_half: usize,
     /// How soon after the later of two grasps an attachment is taken for a side-by-side lift.
     pub parallel_lift: usize,
+    /// Longest gap in a hold that is not a release.
+    pub max_dropout: usize,
+    /// Longest fall.
+    pub max_fall: usize,
 }
 
 impl Timing {
@@ -135,6 +139,8 @@ impl Timing {
             min_interaction: frames(params.min_interaction_s),
             speed_half: (frames(params.window_s) / 4).max(1),
             parallel_lift: frames(params.parallel_lift_s),
+            max_dropout: frames(params.max_dropout_s),
+            max_fall: frames(params.max_fall_s),
         }
     }
 }

@@ -20,7 +20,11 @@
 //!    relative to each other are one unity (their co-information with the hand is positive).
 //! 5. **Grasps** (`hand_object.rs`). Each frame's hand manipulates the candidate with the most
 //!    evidence, or its unity; within a grasp, stretches where the object is at rest are holds.
-//! 6. **Rest** (`rest.rs`). A manipulated object rests on a background object from the frame
+//! 6. **Support** (`support.rs`). At every frame an object is supported, held or falling: an
+//!    object off every height it rests at, with a hand near, is held by it even when nothing
+//!    moves and the object turns in the fingers; a hand drops out of a hold only by moving
+//!    away. The stretches in the air that no hand holds are the analysis's own check.
+//! 7. **Rest** (`rest.rs`). A manipulated object rests on a background object from the frame
 //!    after which the distance between their centres stays steady (its entropy drops) for
 //!    `rest_window_s`, within `object_object_distance_m`. An object carried past another is
 //!    not steady.
@@ -40,10 +44,11 @@ mod rest;
 mod runs;
 mod seeds;
 pub mod signals;
+mod support;
 mod unity;
 pub mod window;
 
-use duet_ir::{SampledRecording, SceneGraphs, Side, Unity};
+use duet_ir::{Node, SampledRecording, SceneGraphs, Side, Unity};
 
 use context::Context;
 use hand_object::Grasp;
@@ -55,15 +60,24 @@ pub fn detect_interactions(sampled: &SampledRecording, params: &AnalysisParams) 
     let (candidates, series) = seeds::candidates(&context);
     let attachments = unity::unity_attachments(&context, &candidates);
     let mut unities: Vec<Unity> = Vec::new();
+    let mut assigned: [Vec<Option<Node>>; 2] = [Vec::new(), Vec::new()];
+    for side in Side::BOTH {
+        if context.hand(side).is_some() {
+            let mine = seeds::grasps_of(&context, side, &candidates);
+            assigned[side as usize] =
+                hand_object::assign_per_frame(&mine, &attachments, context.frames, &mut unities);
+        } else {
+            assigned[side as usize] = vec![None; context.frames];
+        }
+    }
+    support::hold_in_the_air(&context, &mut assigned, &unities);
     let mut interactions = Vec::new();
     for side in Side::BOTH {
         let Some(hand) = context.hand(side) else {
             continue;
         };
-        let mine = seeds::grasps_of(&context, side, &candidates);
-        let assigned =
-            hand_object::assign_per_frame(&mine, &attachments, context.frames, &mut unities);
-        for (node, start, end) in runs::runs_of(&assigned) {
+        support::bridge_dropouts(&context, side, &mut assigned[side as usize], &unities);
+        for (node, start, end) in runs::runs_of(&assigned[side as usize]) {
             if end - start < context.timing.min_interaction {
                 continue;
             }
@@ -80,6 +94,7 @@ pub fn detect_interactions(sampled: &SampledRecording, params: &AnalysisParams) 
     }
     interactions.sort_by(|a, b| a.start.cmp(&b.start).then(a.kind.cmp(&b.kind)));
     let runs = SceneGraphs::build_runs(context.frames, &interactions);
+    let airborne = support::airborne(&context, &interactions, &unities);
     SceneGraphs {
         rate_hz: context.rate,
         frames: context.frames,
@@ -88,6 +103,7 @@ pub fn detect_interactions(sampled: &SampledRecording, params: &AnalysisParams) 
         interactions,
         runs,
         series,
+        airborne,
     }
 }
 

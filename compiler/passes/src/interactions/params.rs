@@ -57,6 +57,20 @@ duet_stdlib::declare_parameters! {
         /// grasp and come apart while both are still held were taken up side by side, not one
         /// unity (s): parts of an assembly are brought together after they are grasped.
         pub parallel_lift_s: f64 = 0.5, unit "s";
+        /// How far from a height it rests at an object still rests there (m): above it by
+        /// more, the object is in the air.
+        pub support_tolerance_m: f64 = 0.02, unit "m";
+        /// A hand this close to the centre of an object in the air can hold it, even when
+        /// neither moves (m): in real takes the wrist sits 15–20 cm from a cup's centre and 30
+        /// cm from a box's.
+        pub still_hold_distance_m: f64 = 0.35, unit "m";
+        /// A gap shorter than this in one hand's hold of an object, while the hand stays
+        /// within `still_hold_distance_m` of it, is not a release (s): a hand lets go by
+        /// moving away.
+        pub max_dropout_s: f64 = 0.5, unit "s";
+        /// An object in the air that no hand holds for less than this, and then rests, is
+        /// falling (s).
+        pub max_fall_s: f64 = 0.5, unit "s";
     }
 }
 
