@@ -165,6 +165,25 @@ pub fn missing_tool(what: &str) {
     eprintln!("skipped: {what} is missing (bash tests/run.sh installs it)");
 }
 
+/// The folder of real recordings beside the repository (`../shared/real/<relative>`), or
+/// `None` after saying the test skipped; under CI its absence fails the test (CI always has it).
+pub fn real_data(relative: &str) -> Option<PathBuf> {
+    let path = root().join("../shared/real").join(relative);
+    if path.exists() {
+        return Some(path);
+    }
+    assert!(
+        !in_ci(),
+        "{} is missing: CI always has ../shared/real",
+        path.display()
+    );
+    eprintln!(
+        "skipped: {} is absent (the real recordings are not in this checkout)",
+        path.display()
+    );
+    None
+}
+
 /// The Python of the repository's `.venv`, if it imports `module`.
 pub fn venv_python(module: &str) -> Option<PathBuf> {
     let python = root().join(".venv/bin/python");

@@ -11,16 +11,28 @@ pub enum Format {
     Motive,
     /// KIT Bimanual Actions take folder.
     Kit,
+    /// A BVH file, or a folder of BVH files.
+    Bvh,
 }
 
 /// The MCAP magic that opens every MCAP file.
 pub const MCAP_MAGIC: &[u8] = b"\x89MCAP0\r\n";
 
 /// Decides the format of a file from its name and its first bytes (a few hundred suffice).
-/// Folders are always KIT takes; the caller knows whether the path is a folder.
+/// For a folder (the caller knows whether the path is one) use [`detect_folder_format`]; a
+/// folder named here is taken for a KIT take.
 pub fn detect_format(name: &str, head: &[u8], is_folder: bool) -> Format {
     if is_folder {
         return Format::Kit;
+    }
+    let text = head.strip_prefix(b"\xef\xbb\xbf").unwrap_or(head);
+    let first_word = text.trim_ascii_start();
+    if name.to_ascii_lowercase().ends_with(".bvh")
+        || first_word
+            .get(..9)
+            .is_some_and(|word| word.eq_ignore_ascii_case(b"HIERARCHY"))
+    {
+        return Format::Bvh;
     }
     if head.starts_with(MCAP_MAGIC) || name.to_ascii_lowercase().ends_with(".mcap") {
         return Format::Mcap;
@@ -38,6 +50,16 @@ pub fn detect_format(name: &str, head: &[u8], is_folder: bool) -> Format {
         return Format::Motive;
     }
     Format::Csv
+}
+
+/// Decides the format of a folder from the names of its files: a folder that holds `*.bvh`
+/// files is a BVH take, any other a KIT take.
+pub fn detect_folder_format<'a>(names: impl IntoIterator<Item = &'a str>) -> Format {
+    if names.into_iter().any(crate::bvh::is_bvh_name) {
+        Format::Bvh
+    } else {
+        Format::Kit
+    }
 }
 
 #[cfg(test)]
@@ -59,5 +81,15 @@ mod tests {
             Format::Csv
         );
         assert_eq!(detect_format("take_3", b"", true), Format::Kit);
+        assert_eq!(detect_format("hand.BVH", b"", false), Format::Bvh);
+        assert_eq!(
+            detect_format("hand.txt", b"\xef\xbb\xbf\r\nHIERARCHY\nROOT", false),
+            Format::Bvh
+        );
+        assert_eq!(
+            detect_folder_format(["scene.toml", "rightHand.bvh"]),
+            Format::Bvh
+        );
+        assert_eq!(detect_folder_format(["3d_objects"]), Format::Kit);
     }
 }

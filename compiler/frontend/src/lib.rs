@@ -3,9 +3,10 @@
 //! (hand roles, aliases, ignored entities).
 //!
 //! Architecture invariant: readers take bytes (or a [`kit::Folder`] for formats that are a
-//! folder of files) and never open files themselves; the CLI does the IO. Every error is a
+//! folder of files: KIT takes, BVH takes) and never open files themselves; the CLI does the IO. Every error is a
 //! [`ReadError`] that names the file, the place in it, and what was expected.
 
+pub mod bvh;
 pub mod csv;
 pub mod detect;
 pub mod error;
@@ -16,7 +17,7 @@ pub mod motive;
 pub mod scene;
 pub mod suggest;
 
-pub use detect::{Format, detect_format};
+pub use detect::{Format, detect_folder_format, detect_format};
 pub use error::{Place, ReadError};
 
 /// Options that change how a recording is read. All are optional; `Default` reads a file as
@@ -33,6 +34,8 @@ pub struct ReadOptions {
     pub topics: Vec<String>,
     /// Frame rate of formats without timestamps (KIT `--rate`); the format's default when `None`.
     pub frame_rate_hz: Option<f64>,
+    /// BVH joints to read as entities of their own (the manifest's `[bvh] joints`).
+    pub joints: Vec<bvh::JointRequest>,
 }
 
 /// A unit of length that recordings use.
@@ -40,6 +43,8 @@ pub struct ReadOptions {
 pub enum LengthUnit {
     /// Metres.
     Metres,
+    /// Decimetres (ManipNet's BVH takes).
+    Decimetres,
     /// Centimetres.
     Centimetres,
     /// Millimetres.
@@ -51,8 +56,19 @@ impl LengthUnit {
     pub fn metres(self) -> f64 {
         match self {
             LengthUnit::Metres => 1.0,
+            LengthUnit::Decimetres => 0.1,
             LengthUnit::Centimetres => 0.01,
             LengthUnit::Millimetres => 0.001,
+        }
+    }
+
+    /// The unit's name, for messages.
+    pub fn name(self) -> &'static str {
+        match self {
+            LengthUnit::Metres => "metres",
+            LengthUnit::Decimetres => "decimetres",
+            LengthUnit::Centimetres => "centimetres",
+            LengthUnit::Millimetres => "millimetres",
         }
     }
 
@@ -60,6 +76,9 @@ impl LengthUnit {
     pub fn parse(text: &str) -> Option<LengthUnit> {
         match text.trim().to_ascii_lowercase().as_str() {
             "m" | "meter" | "meters" | "metre" | "metres" => Some(LengthUnit::Metres),
+            "dm" | "decimeter" | "decimeters" | "decimetre" | "decimetres" => {
+                Some(LengthUnit::Decimetres)
+            }
             "cm" | "centimeter" | "centimeters" | "centimetre" | "centimetres" => {
                 Some(LengthUnit::Centimetres)
             }

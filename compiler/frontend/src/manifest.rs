@@ -210,7 +210,10 @@ pub fn parse(file: &str, text: &str) -> Result<ManifestFile, ReadError> {
 
 /// Valid keys of each table, for suggestions.
 const TABLE_KEYS: &[(&str, &[&str])] = &[
-    ("", &["hands", "units", "objects", "robots", "analysis", "runtime"]),
+    (
+        "",
+        &["hands", "units", "objects", "robots", "analysis", "runtime"],
+    ),
     ("hands", &["right", "left"]),
     ("units", &["length"]),
     ("objects", &["ignore", "aliases"]),

@@ -78,6 +78,8 @@ pub enum Code {
     Motive,
     /// A malformed KIT Bimanual Actions take.
     Kit,
+    /// A malformed BVH file or BVH take folder.
+    Bvh,
     /// A malformed scene manifest, or a key it does not know.
     Manifest,
     /// A parameter out of its range (command line or manifest).
@@ -124,6 +126,7 @@ impl Code {
             Code::Mcap => "mcap",
             Code::Motive => "motive",
             Code::Kit => "kit",
+            Code::Bvh => "bvh",
             Code::Manifest => "manifest",
             Code::Parameter => "parameter",
             Code::ReadNote => "read-note",

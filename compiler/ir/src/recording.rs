@@ -75,6 +75,8 @@ pub enum SourceFormat {
     Motive,
     /// A take of the KIT Bimanual Actions derived data.
     Kit,
+    /// A BVH file, or a folder of BVH files sharing one clock.
+    Bvh,
 }
 
 impl SourceFormat {
@@ -85,6 +87,7 @@ impl SourceFormat {
             SourceFormat::Mcap => "mcap",
             SourceFormat::Motive => "motive",
             SourceFormat::Kit => "kit",
+            SourceFormat::Bvh => "bvh",
         }
     }
 }
@@ -101,6 +104,8 @@ pub enum TimeSource {
         /// Whether the rate was given by the user rather than the format's default.
         rate_given: bool,
     },
+    /// Frame index times the frame time the file declares (BVH's `Frame Time`).
+    FrameTime,
 }
 
 /// A tracked thing: a hand or an object.

@@ -250,14 +250,9 @@ mod arm_name {
         let Some(name) = Option::<String>::deserialize(deserializer)? else {
             return Ok(None);
         };
-        Arm::parse(&name)
-            .map(Some)
-            .ok_or_else(|| {
-                serde::de::Error::invalid_value(
-                    serde::de::Unexpected::Str(&name),
-                    &"arm_x or arm_y",
-                )
-            })
+        Arm::parse(&name).map(Some).ok_or_else(|| {
+            serde::de::Error::invalid_value(serde::de::Unexpected::Str(&name), &"arm_x or arm_y")
+        })
     }
 }
 
