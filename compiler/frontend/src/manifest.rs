@@ -6,7 +6,10 @@
 //! left = "LeftHand"
 //!
 //! [units]
-//! length = "mm"            # for formats that do not declare units (canonical CSV, MCAP)
+//! length = "mm"            # for formats that do not declare units (canonical CSV, MCAP, BVH)
+//!
+//! [bvh]                    # skeleton joints to read as entities of their own
+//! joints = ["RightHand"]
 //!
 //! [objects]
 //! ignore = ["calibration_wand"]
@@ -48,6 +51,9 @@ pub struct Manifest {
     /// Object aliases and entities to ignore.
     #[serde(default)]
     pub objects: Objects,
+    /// BVH skeletons: joints read as entities.
+    #[serde(default)]
+    pub bvh: Bvh,
     /// The two robot arms.
     #[serde(default)]
     pub robots: Robots,
@@ -74,8 +80,18 @@ pub struct Hands {
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Units {
-    /// `"m"`, `"cm"` or `"mm"`.
+    /// `"m"`, `"dm"`, `"cm"` or `"mm"`.
     pub length: Option<Spanned<String>>,
+}
+
+/// `[bvh]`.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Bvh {
+    /// Joints whose forward-kinematics pose is an entity of its own (`"RightHand"`, or
+    /// `"rightHand/INDEX_MCP"` when the name is in several skeletons); `[hands]` can name them.
+    #[serde(default)]
+    pub joints: Vec<Spanned<String>>,
 }
 
 /// `[objects]`.
@@ -178,6 +194,20 @@ impl ManifestFile {
         Ok(())
     }
 
+    /// The `[bvh] joints` the manifest asks for, each with its line.
+    pub fn bvh_joints(&self) -> Vec<crate::bvh::JointRequest> {
+        self.manifest
+            .bvh
+            .joints
+            .iter()
+            .map(|joint| crate::bvh::JointRequest {
+                name: joint.get_ref().clone(),
+                file: self.file.clone(),
+                line: self.line_of(&joint.span()),
+            })
+            .collect()
+    }
+
     /// The length unit, if the manifest gives one.
     pub fn length_unit(&self) -> Result<Option<LengthUnit>, ReadError> {
         let Some(length) = &self.manifest.units.length else {
@@ -190,7 +220,7 @@ impl ManifestFile {
                     &length.span(),
                     format!("[units] length: unknown unit '{}'", length.get_ref()),
                 )
-                .expected("\"m\", \"cm\" or \"mm\"")
+                .expected("\"m\", \"dm\", \"cm\" or \"mm\"")
             })
     }
 }
@@ -212,11 +242,14 @@ pub fn parse(file: &str, text: &str) -> Result<ManifestFile, ReadError> {
 const TABLE_KEYS: &[(&str, &[&str])] = &[
     (
         "",
-        &["hands", "units", "objects", "robots", "analysis", "runtime"],
+        &[
+            "hands", "units", "objects", "bvh", "robots", "analysis", "runtime",
+        ],
     ),
     ("hands", &["right", "left"]),
     ("units", &["length"]),
     ("objects", &["ignore", "aliases"]),
+    ("bvh", &["joints"]),
     ("robots", &["arm_x", "arm_y"]),
     ("robot", &["position", "yaw_deg", "host"]),
 ];
@@ -314,6 +347,9 @@ aliases = { obj_17 = "cup" }
 position = [0.0, -0.4, 0.0]
 yaw_deg = 90
 
+[bvh]
+joints = ["RightHand", "rightHand/INDEX_MCP"]
+
 [analysis]
 max_gap_s = 0.3
 "#;
@@ -331,6 +367,14 @@ max_gap_s = 0.3
         assert_eq!(manifest.objects.aliases["obj_17"].get_ref(), "cup");
         assert_eq!(manifest.robots.arm_x.as_ref().unwrap().yaw_deg, 90.0);
         assert_eq!(manifest.analysis.get("max_gap_s"), Some(0.3));
+        let joints = parsed.bvh_joints();
+        assert_eq!(joints[1].name, "rightHand/INDEX_MCP");
+        assert_eq!(joints[1].line, 18);
+        let error = parse("s.toml", "[bvh]\njoint = [\"R\"]\n").unwrap_err();
+        assert_eq!(
+            error.to_string(),
+            "s.toml:2: unknown key 'joint' in [bvh]; expected one of joints (did you mean 'joints'?)"
+        );
     }
 
     #[test]
@@ -343,7 +387,7 @@ max_gap_s = 0.3
         let error = parse("s.toml", "[hand]\nright = \"R\"\n").unwrap_err();
         assert_eq!(
             error.to_string(),
-            "s.toml:1: unknown table 'hand'; expected one of hands, units, objects, robots, analysis, runtime (did you mean 'hands'?)"
+            "s.toml:1: unknown table 'hand'; expected one of hands, units, objects, bvh, robots, analysis, runtime (did you mean 'hands'?)"
         );
         let parsed = parse("s.toml", "[analysis]\nmax_gap = 1.0\n").unwrap();
         let error = parsed
@@ -360,7 +404,7 @@ max_gap_s = 0.3
         let error = parse("s.toml", "[units]\nlength = \"furlong\"\n").unwrap_err();
         assert_eq!(
             error.to_string(),
-            "s.toml:2: [units] length: unknown unit 'furlong'; expected \"m\", \"cm\" or \"mm\""
+            "s.toml:2: [units] length: unknown unit 'furlong'; expected \"m\", \"dm\", \"cm\" or \"mm\""
         );
         let error = parse("s.toml", "[hands\n").unwrap_err();
         assert!(
