@@ -16,4 +16,3 @@ pub mod simulate;
 pub mod validate;
 
 pub use validate::{PlanError, ValidPlan, validate};
-

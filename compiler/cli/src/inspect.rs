@@ -128,6 +128,7 @@ fn summarise(loaded: &Loaded) -> Summary {
             TimeSource::TimeColumn => "time column",
             TimeSource::HeaderStamp => "message header stamps",
             TimeSource::FrameIndex { .. } => "frame index / frame rate",
+            TimeSource::FrameTime => "frame index × the declared frame time",
         },
         rate_hz: fixed(sampled.clock.rate_hz),
         rate_origin: sampled.report.rate_origin.as_str(),
@@ -183,7 +184,9 @@ fn render_text(path: &str, loaded: &Loaded, summary: &Summary) -> String {
             "frame index at the format's default rate".to_owned()
         }
         TimeSource::FrameIndex { rate_given: true } => "frame index at the given rate".to_owned(),
-        TimeSource::TimeColumn | TimeSource::HeaderStamp => summary.time_source.to_owned(),
+        TimeSource::TimeColumn | TimeSource::HeaderStamp | TimeSource::FrameTime => {
+            summary.time_source.to_owned()
+        }
     };
     let _ = writeln!(
         out,

@@ -1,7 +1,7 @@
 //! Finding and reading a recording: the IO half of every command that reads one.
 //!
 //! It finds and parses the manifest, hands the file (memory-mapped, or streamed for CSV) or
-//! the KIT folder to a [`Session`] of the driver, and runs the read and conditioning stages.
+//! the folder (a KIT take, or BVH files on one clock) to a [`Session`] of the driver, and runs the read and conditioning stages.
 //! Every rule and parameter is the driver's; this module only opens files.
 
 use std::fs;
@@ -108,7 +108,7 @@ fn io_error(display: &str, error: &std::io::Error) -> ReadError {
 }
 
 /// The manifest beside a recording: `--scene`, else `<stem>.scene.toml`, else `scene.toml` in
-/// its folder. For a folder recording (KIT), `scene.toml` inside it or `<folder>.scene.toml`
+/// its folder. For a folder recording (KIT, BVH), `scene.toml` inside it or `<folder>.scene.toml`
 /// beside it.
 fn find_manifest(
     path: &Path,
@@ -197,7 +197,7 @@ impl AsRef<[u8]> for MappedFile {
     }
 }
 
-/// A KIT take folder on disk.
+/// A take folder on disk (KIT or BVH).
 struct DiskFolder {
     root: PathBuf,
 }

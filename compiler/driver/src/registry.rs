@@ -334,7 +334,9 @@ mod tests {
             .apply_manifest(&manifest("[runtime]\nspeed = 0.5\n"))
             .unwrap_err();
         assert!(
-            error.to_string().contains("unknown key 'speed' in [runtime]")
+            error
+                .to_string()
+                .contains("unknown key 'speed' in [runtime]")
                 && error.to_string().contains("did you mean 'speed_scale'?"),
             "{error}"
         );

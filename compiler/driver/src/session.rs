@@ -16,7 +16,9 @@ use std::io::Read;
 use duet_backends::ValidPlan;
 use duet_frontend::manifest::ManifestFile;
 use duet_frontend::scene::{HandOverrides, SceneReport};
-use duet_frontend::{Format, Place, ReadError, ReadOptions, detect_format, kit};
+use duet_frontend::{
+    Format, Place, ReadError, ReadOptions, bvh, detect_folder_format, detect_format, kit,
+};
 use duet_ir::{
     Code, Coordination, Diagnostic, Node, Plan, Recording, Robots, SampledRecording, SceneGraphs,
     Side, SourceFormat,
@@ -74,9 +76,9 @@ impl FileSource for Vec<u8> {
 /// What a session reads a recording from.
 #[derive(Clone, Copy)]
 pub enum Input<'a> {
-    /// One file: canonical CSV, MCAP or an OptiTrack Motive export.
+    /// One file: canonical CSV, MCAP, an OptiTrack Motive export or a BVH file.
     File(&'a dyn FileSource),
-    /// A folder of files: a KIT Bimanual Actions take.
+    /// A folder of files: a KIT Bimanual Actions take, or BVH files sharing one clock.
     Folder(&'a dyn kit::Folder),
 }
 
@@ -208,16 +210,29 @@ impl Session {
             Some(manifest) => manifest.length_unit()?,
             None => None,
         };
+        let joints = self
+            .manifest
+            .as_ref()
+            .map(ManifestFile::bvh_joints)
+            .unwrap_or_default();
         let mut options = ReadOptions {
             length_unit,
             frame: self.options.frame.clone(),
             topics: self.options.topics.clone(),
             frame_rate_hz: None,
+            joints,
         };
         let mut recording = match input {
             Input::Folder(folder) => {
-                options.frame_rate_hz = self.options.rate_hz;
-                kit::read(folder, &options).map_err(|error| error.or_code(Code::Kit))?
+                let names = folder.list("").map_err(io_error)?.unwrap_or_default();
+                match detect_folder_format(names.iter().map(String::as_str)) {
+                    Format::Bvh => bvh::read_folder(folder, &options)
+                        .map_err(|error| error.or_code(Code::Bvh))?,
+                    _ => {
+                        options.frame_rate_hz = self.options.rate_hz;
+                        kit::read(folder, &options).map_err(|error| error.or_code(Code::Kit))?
+                    }
+                }
             }
             Input::File(file) => {
                 let head = file.head().map_err(io_error)?;
@@ -237,6 +252,11 @@ impl Session {
                         duet_frontend::motive::read(source, (*bytes).as_ref(), &options)
                             .map_err(|error| error.or_code(Code::Motive))?
                     }
+                    Format::Bvh => {
+                        let bytes = file.bytes().map_err(io_error)?;
+                        bvh::read(source, (*bytes).as_ref(), &options)
+                            .map_err(|error| error.or_code(Code::Bvh))?
+                    }
                     Format::Kit => {
                         return Err(Diagnostic::error(
                             Code::Kit,
@@ -249,6 +269,20 @@ impl Session {
                 }
             }
         };
+        if recording.format != SourceFormat::Bvh
+            && let Some(manifest) = &self.manifest
+            && let Some(first) = manifest.manifest.bvh.joints.first()
+        {
+            // Said, not silently dropped: the table only means something for skeletons.
+            recording.warnings.push(Diagnostic::warning(
+                Code::Manifest,
+                format!(
+                    "{}:{}: [bvh] joints is ignored: the recording is not BVH",
+                    manifest.file,
+                    manifest.line_of(&first.span())
+                ),
+            ));
+        }
         let overrides = HandOverrides {
             right: self.options.right_hand.clone(),
             left: self.options.left_hand.clone(),

@@ -628,8 +628,9 @@ pub fn allocate_arms(
     };
     let other = |arm: Arm| if arm == Arm::X { Arm::Y } else { Arm::X };
     let base = |arm: Arm| robots.base(arm).translation.vector;
-    let reaches =
-        |arm: Arm, p: &Primitive| (p.world.translation.vector - base(arm)).norm() <= robots.reach_m();
+    let reaches = |arm: Arm, p: &Primitive| {
+        (p.world.translation.vector - base(arm)).norm() <= robots.reach_m()
+    };
     // Episodes: per hand, from a grasp to the release that ends it.
     let mut episodes: Vec<(Side, usize, usize)> = Vec::new(); // (hand, first index, last index)
     for side in Side::BOTH {
