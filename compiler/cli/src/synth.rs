@@ -43,7 +43,7 @@ pub struct SynthArgs {
     /// bench: number of objects (default 20).
     #[arg(long, value_name = "N")]
     pub objects: Option<usize>,
-    /// The recording to write: .csv, .motive.csv or .mcap. The manifest <stem>.scene.toml and
+    /// The recording to write: .csv, .motive.csv, .mcap or .bvh. The manifest <stem>.scene.toml and
     /// the truth <stem>.truth.json are written beside it.
     #[arg(short = 'o', long = "output", value_name = "OUT")]
     pub output: Option<PathBuf>,
@@ -95,7 +95,8 @@ pub fn run(args: &SynthArgs) -> Result<(), String> {
     };
     let Some(output) = args.output.clone() else {
         return Err(
-            "no output given; expected -o OUT with OUT ending in .csv, .motive.csv or .mcap".into(),
+            "no output given; expected -o OUT with OUT ending in .csv, .motive.csv, .mcap or .bvh"
+                .into(),
         );
     };
     let noise = Noise::parse(&args.noise).map_err(|e| e.to_string())?;
@@ -144,13 +145,19 @@ pub fn run(args: &SynthArgs) -> Result<(), String> {
         .map_err(|e| cannot(&display, &e))?;
     writer.flush().map_err(|e| cannot(&display, &e))?;
     let manifest = format!("{stem}.scene.toml");
-    fs::write(&manifest, demo.manifest(&stem_name)).map_err(|e| cannot(&manifest, &e))?;
+    let mut manifest_text = demo.manifest(&stem_name);
+    if format == Format::Bvh {
+        // BVH cannot state its unit; without this line the reader would guess it.
+        manifest_text.push_str("[units]\nlength = \"m\"\n");
+    }
+    fs::write(&manifest, manifest_text).map_err(|e| cannot(&manifest, &e))?;
     let truth = format!("{stem}.truth.json");
     fs::write(&truth, demo.truth().to_json()).map_err(|e| cannot(&truth, &e))?;
     let what = match format {
         Format::Csv => "canonical CSV".to_owned(),
         Format::Motive => "Motive CSV".to_owned(),
         Format::Mcap(encoding) => format!("MCAP ({})", encoding.as_str()),
+        Format::Bvh => "BVH".to_owned(),
     };
     let poses = demo.frame_count() * demo.names().len();
     let message = format!(

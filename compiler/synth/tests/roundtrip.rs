@@ -144,6 +144,41 @@ fn mcap_reads_back_in_every_encoding() {
 }
 
 #[test]
+fn bvh_reads_back() {
+    let options = ReadOptions {
+        length_unit: Some(duet_frontend::LengthUnit::Metres),
+        ..ReadOptions::default()
+    };
+    let demo = demo("handover", Noise::None, 120.0);
+    let data = bytes(&demo, Format::Bvh);
+    assert!(data.starts_with(b"HIERARCHY\nROOT "));
+    let read = duet_frontend::bvh::read("t.bvh", &data, &options).unwrap();
+    assert!(read.warnings.is_empty(), "{:?}", read.warnings);
+    let rate = read.declared_rate_hz.unwrap();
+    assert!((rate - 120.0).abs() < 1e-6, "{rate}");
+    // Positions to 1 µm; angles printed to 1e-6 degrees.
+    same_poses(&demo, &read, 2e-6, 1e-6, 1e-6, "none");
+    // BVH cannot leave a sample out: occluded frames hold the last pose, so every entity
+    // has every frame.
+    let noisy = demo_with_occlusion();
+    let read = duet_frontend::bvh::read("t.bvh", &bytes(&noisy, Format::Bvh), &options).unwrap();
+    for track in &read.tracks {
+        assert_eq!(track.len(), noisy.frame_count());
+    }
+}
+
+/// A markerless demonstration whose noise drops samples and occludes some entity for a while.
+fn demo_with_occlusion() -> Demo {
+    let demo = demo("pour", Noise::Markerless, 60.0);
+    let unobserved = demo
+        .frames()
+        .filter(|frame| frame.poses.iter().any(Option::is_none))
+        .count();
+    assert!(unobserved > 0, "the markerless profile drops nothing here");
+    demo
+}
+
+#[test]
 fn writers_are_deterministic() {
     let demo = demo("tray", Noise::Mocap, 30.0);
     for format in [
@@ -152,6 +187,7 @@ fn writers_are_deterministic() {
         Format::Mcap(Encoding::Json),
         Format::Mcap(Encoding::Protobuf),
         Format::Mcap(Encoding::Cdr),
+        Format::Bvh,
     ] {
         assert_eq!(bytes(&demo, format), bytes(&demo, format), "{format:?}");
     }

@@ -2,8 +2,10 @@
 //!
 //! Every writer streams: it takes the frames one at a time and keeps nothing of the whole
 //! file in memory (MCAP keeps one chunk). Unobserved samples are left out (canonical CSV,
-//! MCAP) or written as empty cells (Motive), as real recorders do.
+//! MCAP), written as empty cells (Motive), or filled with the last observed pose (BVH, which
+//! cannot leave a sample out), as real recorders do.
 
+mod bvh;
 mod csv;
 mod fmt;
 mod mcap;
@@ -60,10 +62,12 @@ pub enum Format {
     Motive,
     /// MCAP with one `/tf` channel.
     Mcap(Encoding),
+    /// BVH: one ROOT per entity, Y up, metres (stated in the manifest).
+    Bvh,
 }
 
 impl Format {
-    /// The format a file name asks for: `.motive.csv`, `.csv` or `.mcap`, and the stem that
+    /// The format a file name asks for: `.motive.csv`, `.csv`, `.mcap` or `.bvh`, and the stem that
     /// its manifest and truth file share (`x.motive.csv` → `x`). `encoding` is for MCAP only.
     pub fn from_name(
         name: &str,
@@ -74,6 +78,8 @@ impl Format {
             (Format::Motive, ".motive.csv".len())
         } else if lower.ends_with(".csv") {
             (Format::Csv, ".csv".len())
+        } else if lower.ends_with(".bvh") {
+            (Format::Bvh, ".bvh".len())
         } else if lower.ends_with(".mcap") {
             (
                 Format::Mcap(encoding.unwrap_or(Encoding::Json)),
@@ -81,7 +87,7 @@ impl Format {
             )
         } else {
             return Err(SynthError::BadParameter(format!(
-                "cannot tell the format of '{name}'; expected a name ending in .csv, .motive.csv or .mcap"
+                "cannot tell the format of '{name}'; expected a name ending in .csv, .motive.csv, .mcap or .bvh"
             )));
         };
         if encoding.is_some() && !matches!(format, Format::Mcap(_)) {
@@ -117,6 +123,7 @@ pub fn write<W: Write + Seek>(
         Format::Csv => csv::write(layout, frames, out),
         Format::Motive => motive::write(layout, frames, out),
         Format::Mcap(encoding) => mcap::write(encoding, layout, frames, out),
+        Format::Bvh => bvh::write(layout, frames, out),
     }
 }
 
