@@ -177,13 +177,21 @@ fn a_missing_file_and_a_missing_manifest_are_errors() {
     );
 }
 
-/// The demonstrations shipped in `examples/demos/` are exactly what the generator makes today:
-/// every `synth` line of `generate.sh` is run into a scratch folder and compared byte for byte.
+/// The demonstrations shipped in `examples/demos/` (and the BVH example in `examples/bvh/`) are
+/// exactly what the generator makes today: every `synth` line of their `generate.sh` is run into
+/// a scratch folder and compared byte for byte.
 #[test]
 fn shipped_demos_are_up_to_date() {
+    assert_eq!(regenerate("examples/demos"), 11, "one demo per scenario");
+    assert_eq!(regenerate("examples/bvh"), 1, "the BVH example");
+}
+
+/// Runs the `synth` lines of `<folder>/generate.sh` and compares their files with the shipped
+/// ones; the number of lines checked.
+fn regenerate(folder: &str) -> usize {
     let script =
-        std::fs::read_to_string(root().join("examples/demos/generate.sh")).expect("generate.sh");
-    let scratch = scratch_folder("demos");
+        std::fs::read_to_string(root().join(folder).join("generate.sh")).expect("generate.sh");
+    let scratch = scratch_folder(&folder.replace('/', "_"));
     let mut checked = 0;
     for line in script.lines().filter(|line| line.starts_with("synth ")) {
         let mut args: Vec<String> = line.split_whitespace().skip(1).map(str::to_owned).collect();
@@ -200,18 +208,18 @@ fn shipped_demos_are_up_to_date() {
             format!("{stem}.scene.toml"),
             format!("{stem}.truth.json"),
         ] {
-            let shipped = std::fs::read(root().join("examples/demos").join(&file))
-                .expect("shipped demo file");
+            let shipped =
+                std::fs::read(root().join(folder).join(&file)).expect("shipped demo file");
             let fresh = std::fs::read(scratch.join(&file)).expect("regenerated file");
             assert!(
                 shipped == fresh,
-                "examples/demos/{file} is stale: run examples/demos/generate.sh"
+                "{folder}/{file} is stale: run {folder}/generate.sh"
             );
         }
         checked += 1;
     }
     let _ = std::fs::remove_dir_all(&scratch);
-    assert_eq!(checked, 11, "one demo per scenario");
+    checked
 }
 
 #[test]

@@ -104,7 +104,9 @@ pub fn recordings(dir: &str) -> Vec<String> {
                 .into_owned();
             if path.is_dir() {
                 // A KIT take is a folder; under tests/data/kit every folder is one (some broken).
-                if path.join("3d_objects").is_dir() || folder.ends_with("kit") {
+                // A folder of .bvh files is a BVH take.
+                if path.join("3d_objects").is_dir() || folder.ends_with("kit") || holds_bvh(&path)
+                {
                     found.push(relative);
                 } else if path
                     .file_name()
@@ -112,13 +114,24 @@ pub fn recordings(dir: &str) -> Vec<String> {
                 {
                     stack.push(path);
                 }
-            } else if relative.ends_with(".csv") || relative.ends_with(".mcap") {
+            } else if relative.ends_with(".csv")
+                || relative.ends_with(".mcap")
+                || relative.ends_with(".bvh")
+            {
                 found.push(relative);
             }
         }
     }
     found.sort();
     found
+}
+
+fn holds_bvh(folder: &Path) -> bool {
+    std::fs::read_dir(folder).is_ok_and(|entries| {
+        entries
+            .flatten()
+            .any(|entry| entry.file_name().to_string_lossy().ends_with(".bvh"))
+    })
 }
 
 /// The shipped demonstrations, `examples/demos/*` (one per scenario of `duet synth`).

@@ -148,7 +148,7 @@ pub fn run(args: &SynthArgs) -> Result<(), String> {
     let mut manifest_text = demo.manifest(&stem_name);
     if format == Format::Bvh {
         // BVH cannot state its unit; without this line the reader would guess it.
-        manifest_text.push_str("[units]\nlength = \"m\"\n");
+        manifest_text.push_str("[units]\nlength = \"m\"    # BVH does not state its unit\n");
     }
     fs::write(&manifest, manifest_text).map_err(|e| cannot(&manifest, &e))?;
     let truth = format!("{stem}.truth.json");
