@@ -104,8 +104,14 @@ pub fn recordings(dir: &str) -> Vec<String> {
                 .into_owned();
             if path.is_dir() {
                 // A KIT take is a folder; under tests/data/kit every folder is one (some broken).
-                // A folder of .bvh files is a BVH take.
-                if path.join("3d_objects").is_dir() || folder.ends_with("kit") || holds_bvh(&path)
+                // A folder of .bvh files is a BVH take, except the format folders right below
+                // `dir` (`examples/bvh`, `tests/data/bvh`), which hold single-file recordings.
+                let depth = path
+                    .strip_prefix(root.join(dir))
+                    .map_or(0, |inside| inside.components().count());
+                if path.join("3d_objects").is_dir()
+                    || folder.ends_with("kit")
+                    || (depth >= 2 && holds_bvh(&path))
                 {
                     found.push(relative);
                 } else if path

@@ -228,7 +228,7 @@ impl Session {
                 match detect_folder_format(names.iter().map(String::as_str)) {
                     Format::Bvh => bvh::read_folder(folder, &options)
                         .map_err(|error| error.or_code(Code::Bvh))?,
-                    _ => {
+                    Format::Kit | Format::Csv | Format::Mcap | Format::Motive => {
                         options.frame_rate_hz = self.options.rate_hz;
                         kit::read(folder, &options).map_err(|error| error.or_code(Code::Kit))?
                     }

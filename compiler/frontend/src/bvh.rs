@@ -1208,10 +1208,11 @@ fn build(
             .map(|&root| parsed.joints[root].name.as_str())
             .collect();
         builder.note(format!(
-            "{}: ROOT {} ({} joints, {} channels)",
+            "{}: ROOT {} ({} joint{}, {} channels)",
             parsed.file,
             roots.join(", "),
             parsed.joints.len(),
+            if parsed.joints.len() == 1 { "" } else { "s" },
             parsed.channel_count
         ));
     }

@@ -118,7 +118,9 @@ fn position(recording: &Recording, name: &str, frame: usize) -> Vector3<f64> {
 }
 
 fn rotation(recording: &Recording, name: &str, frame: usize) -> UnitQuaternion<f64> {
-    let id = recording.entity_named(name).expect("entity");
+    let id = recording
+        .entity_named(name)
+        .unwrap_or_else(|| panic!("no entity '{name}'"));
     recording.tracks[id.index()].poses[frame].rotation
 }
 
