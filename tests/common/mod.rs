@@ -104,7 +104,15 @@ pub fn recordings(dir: &str) -> Vec<String> {
                 .into_owned();
             if path.is_dir() {
                 // A KIT take is a folder; under tests/data/kit every folder is one (some broken).
-                if path.join("3d_objects").is_dir() || folder.ends_with("kit") {
+                // A folder of .bvh files is a BVH take, except the format folders right below
+                // `dir` (`examples/bvh`, `tests/data/bvh`), which hold single-file recordings.
+                let depth = path
+                    .strip_prefix(root.join(dir))
+                    .map_or(0, |inside| inside.components().count());
+                if path.join("3d_objects").is_dir()
+                    || folder.ends_with("kit")
+                    || (depth >= 2 && holds_bvh(&path))
+                {
                     found.push(relative);
                 } else if path
                     .file_name()
@@ -112,13 +120,24 @@ pub fn recordings(dir: &str) -> Vec<String> {
                 {
                     stack.push(path);
                 }
-            } else if relative.ends_with(".csv") || relative.ends_with(".mcap") {
+            } else if relative.ends_with(".csv")
+                || relative.ends_with(".mcap")
+                || relative.ends_with(".bvh")
+            {
                 found.push(relative);
             }
         }
     }
     found.sort();
     found
+}
+
+fn holds_bvh(folder: &Path) -> bool {
+    std::fs::read_dir(folder).is_ok_and(|entries| {
+        entries
+            .flatten()
+            .any(|entry| entry.file_name().to_string_lossy().ends_with(".bvh"))
+    })
 }
 
 /// The shipped demonstrations, `examples/demos/*` (one per scenario of `duet synth`).
@@ -163,6 +182,25 @@ pub fn in_ci() -> bool {
 pub fn missing_tool(what: &str) {
     assert!(!in_ci(), "{what} is missing; bash tests/run.sh installs it");
     eprintln!("skipped: {what} is missing (bash tests/run.sh installs it)");
+}
+
+/// The folder of real recordings beside the repository (`../shared/real/<relative>`), or
+/// `None` after saying the test skipped; under CI its absence fails the test (CI always has it).
+pub fn real_data(relative: &str) -> Option<PathBuf> {
+    let path = root().join("../shared/real").join(relative);
+    if path.exists() {
+        return Some(path);
+    }
+    assert!(
+        !in_ci(),
+        "{} is missing: CI always has ../shared/real",
+        path.display()
+    );
+    eprintln!(
+        "skipped: {} is absent (the real recordings are not in this checkout)",
+        path.display()
+    );
+    None
 }
 
 /// The Python of the repository's `.venv`, if it imports `module`.

@@ -88,6 +88,8 @@ pub enum Code {
     Motive,
     /// A malformed KIT Bimanual Actions take.
     Kit,
+    /// A malformed BVH file or BVH take folder.
+    Bvh,
     /// A malformed scene manifest, or a key it does not know.
     Manifest,
     /// A parameter out of its range (command line or manifest).
@@ -146,6 +148,7 @@ impl Code {
             Code::Mcap => "mcap",
             Code::Motive => "motive",
             Code::Kit => "kit",
+            Code::Bvh => "bvh",
             Code::Manifest => "manifest",
             Code::Parameter => "parameter",
             Code::ReadNote => "read-note",
