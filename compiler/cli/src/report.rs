@@ -39,7 +39,7 @@ pub fn run(args: &RecordingArgs, output: Option<&Path>) -> Result<(), ReadError>
         // The last hand still holding names the note (the left when both do).
         if let Some(held) = duet_driver::still_held(coordination).last() {
             plan_note = Some(format!(
-                "The {} hand still holds an object at the end of the recording: `duet compile` refuses this plan, which would end with an arm still holding.",
+                "The {} hand still holds an object at the end of the recording: the plan ends with its arm holding it at its last pose.",
                 held.side.as_str()
             ));
         }

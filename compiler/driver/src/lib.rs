@@ -33,5 +33,5 @@ pub mod session;
 pub use registry::{Entry, Parameters, Stage};
 pub use session::{
     Actions, Analysis, Compiled, FileSource, Input, Options, ReadRecording, Session, StillHeld,
-    checked_plan, no_plan, still_held,
+    checked_plan, cut_hold_warnings, held_from_start, no_plan, still_held,
 };

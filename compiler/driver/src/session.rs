@@ -364,13 +364,14 @@ impl Session {
     /// reaches.
     pub fn actions(&self, sampled: &SampledRecording, scene: &SceneGraphs) -> Actions {
         let robots = self.robots(sampled);
-        let (coordination, warnings) = duet_passes::plan_actions(
+        let (coordination, mut warnings) = duet_passes::plan_actions(
             sampled,
             scene,
             &self.parameters.plan,
             &robots,
             &self.parameters.runtime,
         );
+        warnings.extend(cut_hold_warnings(&coordination, scene, sampled));
         Actions {
             coordination,
             robots,
@@ -404,31 +405,18 @@ impl Session {
         duet_passes::lower_plan(coordination, scene, sampled)
     }
 
-    /// The rules a demonstration's actions must keep to give a plan: some hand grasps
-    /// something, and no hand still holds anything when the recording ends.
+    /// The rule a demonstration's actions must keep to give a plan: some hand grasps
+    /// something. (A recording cut mid-hold gives a plan that starts or ends holding, with a
+    /// warning: [`cut_hold_warnings`].)
     pub fn check_plannable(
         &self,
         coordination: &Coordination,
         scene: &SceneGraphs,
         sampled: &SampledRecording,
     ) -> Result<(), Diagnostic> {
+        let _ = (scene, sampled);
         if coordination.primitives.is_empty() {
             return Err(no_plan(&self.source));
-        }
-        if let Some(held) = still_held(coordination).first() {
-            return Err(Diagnostic::error(
-                Code::EndsHolding,
-                &self.source,
-                Place::Entity {
-                    name: scene.node_name(held.object, sampled),
-                    time_s: Some(sampled.clock.time(held.since)),
-                },
-                format!(
-                    "the {} hand holds it from here to the end of the recording and never releases it, so the plan would end with an arm still holding",
-                    held.side.as_str()
-                ),
-            )
-            .expected("a demonstration that ends with both hands free"));
         }
         Ok(())
     }
@@ -489,6 +477,71 @@ pub fn no_plan(source: &str) -> Diagnostic {
         "no hand grasps anything in the demonstration, so it yields no plan",
     )
     .expected("a recording in which a hand manipulates an object (see `duet compile --emit scene`)")
+}
+
+/// A warning for each hand that holds something when the recording starts or when it ends:
+/// the recording was cut mid-hold. The plan then begins with a grasp of the object where it
+/// first appears, or ends with the arm holding it at its last pose.
+pub fn cut_hold_warnings(
+    coordination: &Coordination,
+    scene: &SceneGraphs,
+    sampled: &SampledRecording,
+) -> Vec<Diagnostic> {
+    let time = |frame: usize| sampled.clock.time(frame.min(sampled.clock.frames.saturating_sub(1)));
+    let mut warnings: Vec<Diagnostic> = held_from_start(coordination)
+        .into_iter()
+        .map(|held| {
+            Diagnostic::warning(
+                Code::StartsHolding,
+                format!(
+                    "the {} hand already holds `{}` when the recording starts (until t = {:.2} s): the plan begins with a grasp of it where it first appears",
+                    held.side.as_str(),
+                    scene.node_name(held.object, sampled),
+                    time(held.since)
+                ),
+            )
+        })
+        .collect();
+    warnings.extend(still_held(coordination).into_iter().map(|held| {
+        Diagnostic::warning(
+            Code::EndsHolding,
+            format!(
+                "the {} hand still holds `{}` when the recording ends (since t = {:.2} s): the plan ends with its arm holding it at its last pose",
+                held.side.as_str(),
+                scene.node_name(held.object, sampled),
+                time(held.since)
+            ),
+        )
+    }));
+    warnings
+}
+
+/// The hands that hold something in the first unit, right first, each with the end of the run
+/// of units in which it holds it (as `since`).
+pub fn held_from_start(coordination: &Coordination) -> Vec<StillHeld> {
+    let Some(first) = coordination.units.first() else {
+        return Vec::new();
+    };
+    [(Side::Right, first.right), (Side::Left, first.left)]
+        .into_iter()
+        .filter_map(|(side, held)| {
+            let object = held?;
+            let until = coordination
+                .units
+                .iter()
+                .take_while(|unit| match side {
+                    Side::Right => unit.right.is_some(),
+                    Side::Left => unit.left.is_some(),
+                })
+                .last()
+                .map_or(first.end, |unit| unit.end);
+            Some(StillHeld {
+                side,
+                object,
+                since: until,
+            })
+        })
+        .collect()
 }
 
 /// The hands that still hold something in the last unit, right first, each with the start of

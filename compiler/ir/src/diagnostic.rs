@@ -110,10 +110,15 @@ pub enum Code {
     ArmsTooClose,
     /// A truth file beside the recording that cannot be read.
     Truth,
+    /// An object in the air that no hand holds and that is not falling: the analysis lost a
+    /// hold (or the recording misses a support).
+    Unheld,
     /// A demonstration in which no hand grasps anything.
     NoPlan,
-    /// A demonstration that ends with a hand still holding an object.
+    /// A demonstration that ends with a hand still holding an object (cut mid-hold).
     EndsHolding,
+    /// A demonstration that starts with a hand already holding an object (cut mid-hold).
+    StartsHolding,
     /// A plan file (DSL program or BehaviorTree.CPP XML) that does not check.
     PlanFile,
     /// A plan that the catalog rejects, or a malformed control node or subtree.
@@ -159,8 +164,10 @@ impl Code {
             Code::GraspOutsideLimits => "grasp-outside-limits",
             Code::ArmsTooClose => "arms-too-close",
             Code::Truth => "truth",
+            Code::Unheld => "unheld",
             Code::NoPlan => "no-plan",
             Code::EndsHolding => "ends-holding",
+            Code::StartsHolding => "starts-holding",
             Code::PlanFile => "plan-file",
             Code::InvalidPlan => "invalid-plan",
             Code::Syntax => "syntax",

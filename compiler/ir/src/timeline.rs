@@ -140,6 +140,23 @@ pub struct Timeline {
     pub units: Vec<TimelineUnit>,
     /// The primitives, in time order.
     pub primitives: Vec<TimelinePrimitive>,
+    /// Every stretch in which an object is in the air, by object then time, with the parts no
+    /// hand holds (none when the analysis kept every hold). Absent in older files.
+    #[serde(default)]
+    pub airborne: Vec<TimelineAirborne>,
+}
+
+/// A stretch in which an object is in the air ([`crate::scene::Airborne`]), in seconds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TimelineAirborne {
+    /// The object.
+    pub object: String,
+    /// When it leaves its support (s).
+    pub start: f64,
+    /// When it rests again, or the recording ends (s).
+    pub end: f64,
+    /// The stretches [start, end] (s) in which no hand holds it and it is not falling.
+    pub unheld: Vec<[f64; 2]>,
 }
 
 /// The time of frame `frame` as the timeline writes it (frames past the end at the last one).
@@ -219,6 +236,20 @@ impl Timeline {
                 .primitives
                 .iter()
                 .map(|primitive| TimelinePrimitive::new(primitive, scene, sampled))
+                .collect(),
+            airborne: scene
+                .airborne
+                .iter()
+                .map(|airborne| TimelineAirborne {
+                    object: sampled.entity_name(airborne.object).to_owned(),
+                    start: frame_time(airborne.start, sampled),
+                    end: frame_time(airborne.end, sampled),
+                    unheld: airborne
+                        .unheld
+                        .iter()
+                        .map(|&(start, end)| [frame_time(start, sampled), frame_time(end, sampled)])
+                        .collect(),
+                })
                 .collect(),
         }
     }
@@ -304,6 +335,12 @@ mod tests {
                 object: "pan".into(),
                 target: None,
                 pose: [0.1, 0.0, -0.25, 0.0, 0.0, 0.0, 1.0],
+            }],
+            airborne: vec![TimelineAirborne {
+                object: "pan".into(),
+                start: 1.2,
+                end: 2.5,
+                unheld: vec![[2.1, 2.5]],
             }],
         }
     }

@@ -59,10 +59,37 @@ impl PlanParams {
     }
 }
 
+/// One warning per stretch in which an object is in the air, not falling, and no hand holds
+/// it ([`duet_ir::SceneGraphs::airborne`]): "`cup` is in the air 2.41–5.05 s and no hand
+/// holds it".
+pub fn unheld_warnings(
+    scene: &duet_ir::SceneGraphs,
+    sampled: &duet_ir::SampledRecording,
+) -> Vec<duet_ir::Diagnostic> {
+    let time = |frame: usize| sampled.clock.time(frame.min(sampled.clock.frames.saturating_sub(1)));
+    scene
+        .airborne
+        .iter()
+        .flat_map(|airborne| {
+            airborne.unheld.iter().map(move |&(start, end)| {
+                duet_ir::Diagnostic::warning(
+                    duet_ir::Code::Unheld,
+                    format!(
+                        "`{}` is in the air {:.2}–{:.2} s and no hand holds it",
+                        sampled.entity_name(airborne.object),
+                        time(start),
+                        time(end)
+                    ),
+                )
+            })
+        })
+        .collect()
+}
+
 /// The passes from scene graphs to robot actions, in order: coordination inference and
 /// segmentation, primitive extraction, learned motion patterns, role allocation, grasp
 /// retargeting. Returns the units with their primitives (arms allocated) and a warning for
-/// every pose no arm reaches. `runtime` is the runtime the plan will run on: grasps are
+/// every pose no arm reaches and every object in the air that no hand holds. `runtime` is the runtime the plan will run on: grasps are
 /// retargeted to keep clear of its stop distance.
 pub fn plan_actions(
     sampled: &duet_ir::SampledRecording,
@@ -89,7 +116,8 @@ pub fn plan_actions(
         )
     });
     coordination.primitives = actions;
-    let mut warnings = allocate_arms(&mut coordination.primitives, robots, scene, sampled);
+    let mut warnings = unheld_warnings(scene, sampled);
+    warnings.extend(allocate_arms(&mut coordination.primitives, robots, scene, sampled));
     warnings.extend(retarget_grasps(
         &mut coordination,
         scene,

@@ -487,6 +487,7 @@ mod tests {
                 primitive(2.0, ActionName::Move, Some("cooker")),
                 primitive(2.5, ActionName::KeepGrasp, None),
             ],
+            airborne: Vec::new(),
         };
         let read = parse_timeline("p.json", &timeline.to_json()).unwrap();
         assert_eq!(read.units.len(), 2);
