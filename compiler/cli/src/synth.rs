@@ -10,7 +10,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::Args;
-use duet_synth::scenarios::SCENARIOS;
+use duet_synth::scenarios;
 use duet_synth::write::{Encoding, Format, Layout};
 use duet_synth::{Noise, Params};
 
@@ -62,14 +62,13 @@ pub fn exit(result: Result<(), impl Display>) -> ExitCode {
 }
 
 fn listing() -> String {
-    let width = SCENARIOS
-        .iter()
+    let width = scenarios::all()
         .map(|s| s.name.len())
         .max()
         .unwrap_or(0)
         .max(5);
     let mut out = String::new();
-    for scenario in &SCENARIOS {
+    for scenario in scenarios::all() {
         out.push_str(&format!(
             "{:width$}  {}\n",
             scenario.name, scenario.description

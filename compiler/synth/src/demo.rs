@@ -1,5 +1,11 @@
 //! A generated demonstration: its parameters, its motion, its frames (with noise) and its
 //! ground truth.
+//!
+//! A script may cut its take mid-hold ([`Script::cut`]): the recording then starts or ends at
+//! a signal's instant, its clock starts at 0 there, and the truth says what is open at the
+//! cut: a hold that began before the first frame has its `grasp` at t = 0 (with its `place`
+//! and `approach` if they still hold), a hold still open at the last frame has its `release`
+//! at the recording's end. Nothing else of the cut-away part is in the truth.
 
 use std::collections::BTreeMap;
 
@@ -10,8 +16,8 @@ use crate::geometry::{Pose, components, mirror};
 use crate::noise::{Noise, Noiser};
 use crate::random::{Random, Stream};
 use crate::scenarios;
-use crate::script::{LEFT, RIGHT, Script};
-use crate::sim::{self, Hold, On, World};
+use crate::script::{Cut, LEFT, RIGHT, Script};
+use crate::sim::{self, Hold, InHandMotion, Kind, On, RawEvent, RestBeside, Simulated, World};
 use crate::truth::{Event, Hands, Side, Truth, derive_units, round};
 
 /// Event kinds in the order they happen at one instant.
@@ -94,8 +100,41 @@ pub struct HoldInfo {
     pub start: f64,
     /// Release time.
     pub end: f64,
-    /// The object's pose in the hand's frame over the whole hold.
+    /// The object's pose in the hand's frame over the whole hold (but for in-hand motion,
+    /// after which it is the same again).
     pub offset: Pose,
+}
+
+/// A stretch of in-hand motion, in output terms.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InHandInfo {
+    /// The hand.
+    pub hand: Side,
+    /// Entity index of the object.
+    pub entity: usize,
+    /// Start, seconds.
+    pub start: f64,
+    /// End, seconds.
+    pub end: f64,
+    /// Peak shift of the object in the hand, metres.
+    pub shift_m: f64,
+    /// Peak turn of the object in the hand, radians.
+    pub turn_rad: f64,
+    /// Frequency of the wander, Hz.
+    pub frequency_hz: f64,
+}
+
+/// A hand resting on the table beside an object it does not hold, in output terms.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RestInfo {
+    /// The hand.
+    pub hand: Side,
+    /// Entity index of the object.
+    pub entity: usize,
+    /// When the hand comes to rest, seconds.
+    pub start: f64,
+    /// When it leaves, seconds.
+    pub end: f64,
 }
 
 /// A generated demonstration.
@@ -106,6 +145,10 @@ pub struct Demo {
     sizes: Vec<[f64; 3]>,
     world: World,
     holds: Vec<Hold>,
+    in_hand: Vec<InHandMotion>,
+    rests: Vec<RestBeside>,
+    /// Simulation time of the first frame (0 but for a take cut at its start).
+    start_s: f64,
     frames: usize,
     duration: f64,
     truth: Truth,
@@ -142,18 +185,41 @@ pub fn generate(params: &Params) -> Result<Demo, SynthError> {
         (name, _) => scenarios::find(name)?.script(&mut rng),
     };
     let simulated = sim::run(&script, &mut rng)?;
-    let planned = match script.duration {
-        Some(duration) => duration,
-        None => (simulated.end + rng.uniform(0.6, 1.2)).ceil(),
+    let mut cut_at = |cut: Option<Cut>| -> Result<Option<f64>, SynthError> {
+        let Some(cut) = cut else { return Ok(None) };
+        let signal = simulated.signals.get(cut.signal).copied().ok_or_else(|| {
+            SynthError::Script(format!(
+                "the take is cut at the signal {}, never given",
+                cut.signal
+            ))
+        })?;
+        Ok(Some(signal + rng.uniform(cut.delay.0, cut.delay.1)))
+    };
+    let start_s = cut_at(script.cut[0])?.unwrap_or(0.0);
+    let cut_end = cut_at(script.cut[1])?;
+    let planned = match (script.duration, cut_end) {
+        (Some(duration), _) => duration,
+        (None, Some(end)) if end > start_s => end - start_s,
+        (None, Some(end)) => {
+            return Err(SynthError::Script(format!(
+                "the take is cut at {end:.3} s, before its start at {start_s:.3} s"
+            )));
+        }
+        (None, None) => (simulated.end - start_s + rng.uniform(0.6, 1.2)).ceil(),
     };
     let frames = (planned * params.rate_hz + 1e-9).floor() as usize + 1;
     let duration = (frames - 1) as f64 / params.rate_hz;
-    if simulated.end > duration + 1e-9 {
+    if cut_end.is_none() && simulated.end - start_s > duration + 1e-9 {
         return Err(SynthError::Script(format!(
             "the script ends at {:.3} s, after the recording's {duration:.3} s",
             simulated.end
         )));
     }
+    let raw_events = if script.cut == [None, None] {
+        simulated.events.clone()
+    } else {
+        cut_events(&simulated, start_s, start_s + duration)?
+    };
 
     let mut names: Vec<String> = HAND_NAMES.iter().map(|n| (*n).to_owned()).collect();
     names.extend(script.objects.iter().map(|object| object.name.clone()));
@@ -165,11 +231,10 @@ pub fn generate(params: &Params) -> Result<Demo, SynthError> {
         };
         if params.mirror { side.other() } else { side }
     };
-    let events: Vec<Event> = simulated
-        .events
+    let events: Vec<Event> = raw_events
         .iter()
         .map(|event| Event {
-            time: round(event.time, 4),
+            time: round(event.time - start_s, 4),
             kind: event.kind.as_str().to_owned(),
             hand: Some(side(event.hand)),
             object: names[event.object].clone(),
@@ -208,6 +273,9 @@ pub fn generate(params: &Params) -> Result<Demo, SynthError> {
         sizes: script.objects.iter().map(|object| object.size).collect(),
         world: simulated.world,
         holds: simulated.holds,
+        in_hand: simulated.in_hand,
+        rests: simulated.rests,
+        start_s,
         frames,
         duration,
         truth: Truth {
@@ -234,6 +302,71 @@ pub fn generate(params: &Params) -> Result<Demo, SynthError> {
             .insert(demo.names[entity].clone(), numbers);
     }
     Ok(demo)
+}
+
+/// The events of a take cut to `[from, to]` (simulation time): what is open at `from` moved
+/// to it, a `release` at `to` for every hold still open there, the rest left out.
+fn cut_events(simulated: &Simulated, from: f64, to: f64) -> Result<Vec<RawEvent>, SynthError> {
+    if let Some(hold) = simulated.holds.iter().find(|hold| hold.end <= from) {
+        // Its effects (what it placed where) would have to become the initial scene.
+        return Err(SynthError::Script(format!(
+            "the take is cut at {from:.3} s, after a hold that ends at {:.3} s",
+            hold.end
+        )));
+    }
+    let open = |hand: usize, object: usize, t: f64| {
+        simulated.holds.iter().any(|hold| {
+            hold.hand == hand && hold.object == object && hold.start <= t && t < hold.end
+        })
+    };
+    let mut out = Vec::new();
+    for event in &simulated.events {
+        if event.time > to {
+            continue;
+        }
+        if event.time >= from {
+            out.push(event.clone());
+            continue;
+        }
+        let persists = match event.kind {
+            Kind::Grasp | Kind::Place => open(event.hand, event.object, from),
+            Kind::Approach => {
+                open(event.hand, event.object, from)
+                    && !simulated.events.iter().any(|later| {
+                        later.kind == Kind::Leave
+                            && later.hand == event.hand
+                            && later.object == event.object
+                            && later.on == event.on
+                            && later.time > event.time
+                            && later.time < from
+                    })
+            }
+            Kind::Assemble => true,
+            Kind::Pour | Kind::Stir | Kind::Wipe | Kind::Drink | Kind::Leave | Kind::Release => {
+                false
+            }
+        };
+        if persists {
+            out.push(RawEvent {
+                time: from,
+                ..event.clone()
+            });
+        }
+    }
+    for hold in simulated
+        .holds
+        .iter()
+        .filter(|hold| hold.start <= to && to < hold.end)
+    {
+        out.push(RawEvent {
+            time: to,
+            kind: Kind::Release,
+            hand: hold.hand,
+            object: hold.object,
+            on: On::Nothing,
+        });
+    }
+    Ok(out)
 }
 
 impl Demo {
@@ -284,7 +417,7 @@ impl Demo {
     /// Every entity's true pose at `t` (with tremor, without sensor noise), entity order.
     pub fn true_poses(&self, t: f64) -> Vec<Pose> {
         let mut bodies = Vec::with_capacity(self.names.len());
-        self.world.frame(t, &mut bodies);
+        self.world.frame(self.start_s + t, &mut bodies);
         self.to_entities(&bodies)
     }
 
@@ -301,23 +434,59 @@ impl Demo {
             .collect()
     }
 
-    /// Every hold, in output terms.
+    /// The output side of a simulated hand.
+    fn side(&self, hand: usize) -> Side {
+        if self.entity(hand) == 0 {
+            Side::Right
+        } else {
+            Side::Left
+        }
+    }
+
+    /// Every hold, in output terms (a hold cut by the take's start or end clipped to it).
     pub fn holds(&self) -> Vec<HoldInfo> {
         self.holds
             .iter()
-            .map(|hold| {
-                let entity = self.entity(hold.hand);
-                HoldInfo {
-                    hand: if entity == 0 { Side::Right } else { Side::Left },
-                    entity: hold.object,
-                    start: hold.start,
-                    end: hold.end,
-                    offset: if self.params.mirror {
-                        mirror(&hold.offset)
-                    } else {
-                        hold.offset
-                    },
-                }
+            .filter(|hold| hold.end >= self.start_s && hold.start <= self.start_s + self.duration)
+            .map(|hold| HoldInfo {
+                hand: self.side(hold.hand),
+                entity: hold.object,
+                start: (hold.start - self.start_s).max(0.0),
+                end: (hold.end - self.start_s).min(self.duration),
+                offset: if self.params.mirror {
+                    mirror(&hold.offset)
+                } else {
+                    hold.offset
+                },
+            })
+            .collect()
+    }
+
+    /// Every stretch of in-hand motion, in output terms.
+    pub fn in_hand(&self) -> Vec<InHandInfo> {
+        self.in_hand
+            .iter()
+            .map(|motion| InHandInfo {
+                hand: self.side(motion.hand),
+                entity: motion.object,
+                start: motion.start - self.start_s,
+                end: motion.end - self.start_s,
+                shift_m: motion.shift_m,
+                turn_rad: motion.turn_rad,
+                frequency_hz: motion.frequency_hz,
+            })
+            .collect()
+    }
+
+    /// Every rest of a hand on the table beside an object it does not hold, in output terms.
+    pub fn rests_beside(&self) -> Vec<RestInfo> {
+        self.rests
+            .iter()
+            .map(|rest| RestInfo {
+                hand: self.side(rest.hand),
+                entity: rest.object,
+                start: rest.start - self.start_s,
+                end: rest.end - self.start_s,
             })
             .collect()
     }
@@ -325,9 +494,9 @@ impl Demo {
     /// The frames, with the noise profile applied, in time order.
     pub fn frames(&self) -> Frames<'_> {
         let holds: Vec<(usize, f64, f64)> = self
-            .holds
+            .holds()
             .iter()
-            .map(|hold| (hold.object, hold.start, hold.end))
+            .map(|hold| (hold.entity, hold.start, hold.end))
             .collect();
         Frames {
             demo: self,
@@ -422,7 +591,7 @@ impl Iterator for Frames<'_> {
             return None;
         }
         let time = self.index as f64 / demo.params.rate_hz;
-        demo.world.frame(time, &mut self.bodies);
+        demo.world.frame(demo.start_s + time, &mut self.bodies);
         let truth = demo.to_entities(&self.bodies);
         let edge = self.index == 0 || self.index + 1 == demo.frames;
         let mut poses = Vec::with_capacity(truth.len());

@@ -4,13 +4,21 @@
 //! on the −y side; the table top is at a height drawn in 0.75–0.80 m; objects stand 0.35–0.8 m
 //! in front of the demonstrator. Every object's position is jittered by ±2 cm and its yaw by
 //! ±6° per seed. Each scenario has two or three distractors that never move.
+//!
+//! [`SCENARIOS`] are the standard set: the examples, the golden files and the accuracy bars
+//! are made from them, so their output for a seed never changes. [`EXTENDED`] are situations
+//! the real takes (ManipNet, optical mocap) show and the standard set lacks: still holds in
+//! the air, in-hand motion, two-hand holds of a still object, a hand resting beside an object
+//! it does not hold, handovers with long overlaps, and takes cut mid-hold. Their hands hold
+//! small objects 15–20 cm from the object's centre and the big box about 30 cm from it, as
+//! the real wrists do.
 
 use std::f64::consts::FRAC_PI_2;
 
 use crate::SynthError;
 use crate::geometry::{Pose, at, rpy};
 use crate::random::Random;
-use crate::script::{Act, Joint, ObjectSpec, Script, Target};
+use crate::script::{Act, Cut, Joint, ObjectSpec, Script, Target};
 use crate::truth::Mode;
 
 /// A scenario of the catalogue.
@@ -104,17 +112,70 @@ pub const SCENARIOS: [ScenarioInfo; 11] = [
     },
 ];
 
+/// The situations learned from the real takes, in the order `--list` prints them (after
+/// [`SCENARIOS`]). Not in the accuracy bars yet.
+pub const EXTENDED: [ScenarioInfo; 7] = [
+    ScenarioInfo {
+        name: "still_hold",
+        description: "one hand lifts the cup to chest height, holds it still for 2–3.5 s (tremor only) and puts it back",
+        expected: &[O],
+        build: still_hold,
+    },
+    ScenarioInfo {
+        name: "in_hand",
+        description: "one hand lifts the mug to chest height, the fingers shift and turn it in the hand for 3.5–5 s, and puts it back",
+        expected: &[O],
+        build: in_hand,
+    },
+    ScenarioInfo {
+        name: "two_hand_still",
+        description: "both hands lift the box, hold it still in the air for 2–3.5 s and put it on the workstation",
+        expected: &[S],
+        build: two_hand_still,
+    },
+    ScenarioInfo {
+        name: "rest_beside",
+        description: "one hand rests on the table beside the cup, not holding it, while the other moves the bottle; then it moves the cup",
+        expected: &[O, O],
+        build: rest_beside,
+    },
+    ScenarioInfo {
+        name: "long_handover",
+        description: "the mug passes from one hand to the other with both holding it for 1–2 s; it is put on the coaster",
+        expected: &[O, S, O],
+        build: long_handover,
+    },
+    ScenarioInfo {
+        name: "cut_start",
+        description: "the take starts while one hand carries the cup (a hold open at t = 0); then the other moves the mug",
+        expected: &[O, O],
+        build: cut_start,
+    },
+    ScenarioInfo {
+        name: "cut_end",
+        description: "one hand moves the cup; the take ends while the other carries the bottle (a hold open at the end)",
+        expected: &[O, O],
+        build: cut_end,
+    },
+];
+
+/// Every scenario: the standard set, then the extended one.
+pub fn all() -> impl Iterator<Item = &'static ScenarioInfo> {
+    SCENARIOS.iter().chain(EXTENDED.iter())
+}
+
+/// Whether the scenario is one of [`EXTENDED`].
+pub fn is_extended(name: &str) -> bool {
+    EXTENDED.iter().any(|scenario| scenario.name == name)
+}
+
 /// The scenario with this name, or an error that suggests the closest.
 pub fn find(name: &str) -> Result<&'static ScenarioInfo, SynthError> {
-    SCENARIOS
-        .iter()
+    all()
         .find(|scenario| scenario.name == name)
         .ok_or_else(|| SynthError::UnknownScenario {
             name: name.to_owned(),
-            suggestion: crate::error::closest(
-                name,
-                SCENARIOS.iter().map(|s| s.name).chain(["bench"]),
-            ),
+            suggestion: crate::error::closest(name, all().map(|s| s.name).chain(["bench"])),
         })
 }
 
@@ -244,6 +305,7 @@ impl<'a> Scene<'a> {
             hands: [right, left],
             deadline: None,
             duration: None,
+            cut: [None, None],
         }
     }
 }
@@ -732,6 +794,229 @@ fn wipe(rng: &mut Random) -> Script {
     ]);
     let left = vec![Act::Pause(0.5, 1.0)];
     scene.script(right, left)
+}
+
+/// Hand pose in the object frame as the real takes hold a small object: the wrist `reach`
+/// metres from the object's centre on the side facing the demonstrator, fingers pitched down.
+fn wrist(reach: f64) -> Pose {
+    rpy([-reach, 0.0, 0.0], 0.0, 0.4, 0.0)
+}
+
+/// A small object's grasp sites (the same for both hands) at a wrist distance drawn in
+/// 15–20 cm.
+fn wrist_sites(scene: &mut Scene<'_>) -> [Pose; 2] {
+    let site = wrist(scene.rng.uniform(0.15, 0.20));
+    [site, site]
+}
+
+/// Chest height above the table, metres: where the real takes hold objects still.
+const CHEST: f64 = 0.30;
+
+fn still_hold(rng: &mut Random) -> Script {
+    let mut scene = Scene::new(rng);
+    let sites = wrist_sites(&mut scene);
+    scene.object("cup", CUP, 0.48, -0.20, 0.0, sites);
+    kitchen_distractors(&mut scene);
+    let right = seq(vec![
+        vec![Act::Pause(0.5, 1.0)],
+        pick("cup"),
+        vec![
+            Act::Carry(Target::Air(0.36, -0.10, CHEST)),
+            Act::Pause(2.0, 3.5),
+        ],
+        put(Target::Home),
+        vec![Act::Retreat],
+    ]);
+    let left = vec![Act::Pause(0.5, 1.0)];
+    scene.script(right, left)
+}
+
+fn in_hand(rng: &mut Random) -> Script {
+    let mut scene = Scene::new(rng);
+    let sites = wrist_sites(&mut scene);
+    scene.object("mug", MUG, 0.48, -0.20, 0.0, sites);
+    kitchen_distractors(&mut scene);
+    let right = seq(vec![
+        vec![Act::Pause(0.5, 1.0)],
+        pick("mug"),
+        vec![
+            Act::Carry(Target::Air(0.36, -0.10, CHEST)),
+            Act::InHand(3.5, 5.0),
+        ],
+        put(Target::Home),
+        vec![Act::Retreat],
+    ]);
+    let left = vec![Act::Pause(0.5, 1.0)];
+    scene.script(right, left)
+}
+
+fn two_hand_still(rng: &mut Random) -> Script {
+    let mut scene = Scene::new(rng);
+    // The real wrists hold a big box about 30 cm from its centre.
+    let sites = [side(BOX, -1.0, 0.18), side(BOX, 1.0, 0.18)];
+    scene.object("box", BOX, 0.42, 0.0, 0.0, sites);
+    scene.object("workstation", WORKSTATION, 0.80, 0.0, 0.0, sites);
+    workshop_distractors(&mut scene);
+    let hand = |still: bool| {
+        let mut acts = vec![
+            Act::Pause(0.5, 1.0),
+            pre_reach("box"),
+            Act::Barrier("approach"),
+            reach("box"),
+            Act::Barrier("grasp"),
+            Act::Grasp,
+            Act::Together(Joint::Lift(0.06, 0.1)),
+            Act::Together(Joint::Carry(Target::Air(0.40, 0.0, CHEST))),
+        ];
+        // One hand's pause holds both: the other waits for it at the next joint motion.
+        if still {
+            acts.push(Act::Pause(2.0, 3.5));
+        }
+        acts.extend([
+            Act::Together(Joint::Carry(on("workstation"))),
+            Act::Together(Joint::Place(on("workstation"))),
+            Act::Pause(0.1, 0.3),
+            Act::Barrier("release"),
+            Act::Release,
+            Act::Retreat,
+        ]);
+        acts
+    };
+    scene.script(hand(true), hand(false))
+}
+
+fn rest_beside(rng: &mut Random) -> Script {
+    let mut scene = Scene::new(rng);
+    let sites = wrist_sites(&mut scene);
+    scene.object("cup", CUP, 0.46, -0.18, 0.0, sites);
+    let sites = wrist_sites(&mut scene);
+    scene.object("bottle", BOTTLE, 0.46, 0.18, 0.0, sites);
+    scene.object("plate", PLATE, 0.70, -0.10, 0.0, sites);
+    kitchen_distractors(&mut scene);
+    let right = seq(vec![
+        vec![
+            Act::Pause(0.3, 0.6),
+            Act::RestBeside("cup".into()),
+            Act::Signal("resting"),
+            Act::Wait("bottle_down"),
+            Act::Pause(0.5, 1.0),
+        ],
+        pick("cup"),
+        put(on("plate")),
+        vec![Act::Retreat],
+    ]);
+    let left = seq(vec![
+        vec![Act::Wait("resting"), Act::Pause(0.3, 0.6)],
+        pick("bottle"),
+        put(Target::Table(0.58, 0.32)),
+        vec![Act::Signal("bottle_down"), Act::Retreat],
+    ]);
+    scene.script(right, left)
+}
+
+fn long_handover(rng: &mut Random) -> Script {
+    let mut scene = Scene::new(rng);
+    // The handles on either side, the wrists 17 cm from the mug's centre.
+    scene.object(
+        "mug",
+        MUG,
+        0.46,
+        -0.28,
+        0.0,
+        [side(MUG, -1.0, 0.13), side(MUG, 1.0, 0.13)],
+    );
+    scene.object(
+        "coaster",
+        COASTER,
+        0.56,
+        0.34,
+        0.0,
+        [near(COASTER), near(COASTER)],
+    );
+    kitchen_distractors(&mut scene);
+    let right = seq(vec![
+        vec![Act::Pause(0.5, 1.0)],
+        pick("mug"),
+        vec![
+            Act::Carry(Target::Air(0.42, 0.0, 0.20)),
+            Act::Signal("offered"),
+        ],
+        vec![Act::Wait("taken"), Act::Release, Act::Retreat],
+    ]);
+    // Closing the hand (0.12–0.25 s) and this pause: both hands hold for 1–2 s.
+    let left = seq(vec![
+        vec![
+            Act::Wait("offered"),
+            reach("mug"),
+            Act::Grasp,
+            Act::Pause(0.9, 1.75),
+        ],
+        vec![Act::Signal("taken"), Act::Pause(0.15, 0.3)],
+        put(on("coaster")),
+        vec![Act::Retreat],
+    ]);
+    scene.script(right, left)
+}
+
+/// The scene of the cut takes: the cup and the plate on the right, the mug and the coaster
+/// (or the bottle) on the left.
+fn cut_scene(scene: &mut Scene<'_>, left_object: (&str, [f64; 3])) {
+    let sites = wrist_sites(scene);
+    scene.object("cup", CUP, 0.46, -0.22, 0.0, sites);
+    scene.object("plate", PLATE, 0.68, -0.14, 0.0, sites);
+    let sites = wrist_sites(scene);
+    scene.object(left_object.0, left_object.1, 0.46, 0.22, 0.0, sites);
+    scene.object("coaster", COASTER, 0.66, 0.16, 0.0, sites);
+    kitchen_distractors(scene);
+}
+
+fn cut_start(rng: &mut Random) -> Script {
+    let mut scene = Scene::new(rng);
+    cut_scene(&mut scene, ("mug", MUG));
+    let right = seq(vec![
+        vec![Act::Pause(0.3, 0.6)],
+        pick("cup"),
+        vec![Act::Signal("carrying")],
+        put(on("plate")),
+        vec![Act::Retreat, Act::Signal("cup_down")],
+    ]);
+    let left = seq(vec![
+        vec![Act::Wait("cup_down"), Act::Pause(0.1, 0.4)],
+        pick("mug"),
+        put(on("coaster")),
+        vec![Act::Retreat],
+    ]);
+    let mut script = scene.script(right, left);
+    // Mid-carry: a carry of the cup lasts 0.5 s or more.
+    script.cut[0] = Some(Cut {
+        signal: "carrying",
+        delay: (0.1, 0.35),
+    });
+    script
+}
+
+fn cut_end(rng: &mut Random) -> Script {
+    let mut scene = Scene::new(rng);
+    cut_scene(&mut scene, ("bottle", BOTTLE));
+    let right = seq(vec![
+        vec![Act::Pause(0.5, 1.0)],
+        pick("cup"),
+        put(on("plate")),
+        vec![Act::Retreat, Act::Signal("cup_down")],
+    ]);
+    let left = seq(vec![
+        vec![Act::Wait("cup_down"), Act::Pause(0.1, 0.4)],
+        pick("bottle"),
+        vec![Act::Signal("carrying")],
+        put(on("coaster")),
+        vec![Act::Retreat],
+    ]);
+    let mut script = scene.script(right, left);
+    script.cut[1] = Some(Cut {
+        signal: "carrying",
+        delay: (0.1, 0.35),
+    });
+    script
 }
 
 /// The benchmark script: `objects` small blocks, the right hand moving those on its side of

@@ -108,6 +108,14 @@ pub enum Act {
     Together(Joint),
     /// Benchmark scripts: stop this hand's list here if the deadline has passed.
     Checkpoint,
+    /// Move the free hand onto the table beside this object, as far from its centre as a
+    /// holding wrist is (15–20 cm), and leave it there, steadied by the table, without
+    /// holding the object: near but not holding.
+    RestBeside(String),
+    /// Hold the object still in the air while the fingers shift and turn it in the hand for a
+    /// time in the range, seconds: the wrist stays put (tremor only) and the object's pose in
+    /// the hand's frame wanders (1–2.5 cm, 8–20°, 0.4–1.2 Hz; see [`crate::sim`]).
+    InHand(f64, f64),
 }
 
 /// A whole demonstration script.
@@ -126,6 +134,18 @@ pub struct Script {
     /// The recording's duration when it is fixed (benchmarks); otherwise the end of the
     /// script plus a short rest, rounded up to a whole second.
     pub duration: Option<f64>,
+    /// A take cut mid-hold: where the recording starts and where it ends. `None` starts at
+    /// t = 0 with both hands at rest, or ends after the script's rest.
+    pub cut: [Option<Cut>; 2],
+}
+
+/// Where a take is cut: a drawn delay after a signal of either hand.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cut {
+    /// The signal.
+    pub signal: &'static str,
+    /// Range of the delay after it, seconds.
+    pub delay: (f64, f64),
 }
 
 impl Script {

@@ -16,6 +16,12 @@
 //!   placed object is attached to the object it stands on, with a constant resting offset.
 //! - `Circle` and `Stroke`: stirring circles and wiping strokes around a pose, with an
 //!   amplitude that ramps in and out over 0.3 s so that the motion starts and ends at rest.
+//! - `Wander`: in-hand motion. For a while the hand is the driver (its wrist still but for
+//!   tremor) and the object is attached to it with an offset that wanders: in the hand's
+//!   frame it shifts along one direction by `a·e(τ)·sin(ωτ)` (peak 1–2.5 cm) and turns about
+//!   an axis of its own by `θ·e(τ)·sin(ωτ + φ)` (peak 8–20°), at 0.4–1.2 Hz, `e` a 0.4 s
+//!   minimum-jerk ramp in and out. At the end the offset is the grasp's again and the object
+//!   drives the hand as before.
 //!
 //! # Tremor
 //!
@@ -47,6 +53,20 @@ pub const TREMOR_RAMP_S: f64 = 0.3;
 pub const APPROACH_DISTANCE_M: f64 = 0.25;
 /// Ramp of stirring and wiping amplitudes, seconds.
 const PATTERN_RAMP_S: f64 = 0.3;
+/// Ramp of the in-hand wander's amplitude, seconds.
+pub const WANDER_RAMP_S: f64 = 0.4;
+/// Peak shift of an object in the hand during in-hand motion, metres (the real takes wander
+/// 0.7–3 cm within a second).
+pub const WANDER_SHIFT_M: (f64, f64) = (0.01, 0.025);
+/// Peak turn of an object in the hand during in-hand motion, degrees.
+pub const WANDER_TURN_DEG: (f64, f64) = (8.0, 20.0);
+/// Frequency of the in-hand wander, Hz.
+pub const WANDER_FREQUENCY_HZ: (f64, f64) = (0.4, 1.2);
+/// Distance from a hand resting beside an object (not holding it) to the object's centre,
+/// metres: as far as a holding wrist is in the real takes.
+pub const REST_BESIDE_M: (f64, f64) = (0.15, 0.20);
+/// Height of the hand's frame above the table top when the hand lies on it, metres.
+const HAND_ON_TABLE_M: f64 = 0.03;
 
 /// A motion of one body over one segment.
 #[derive(Debug, Clone)]
@@ -80,6 +100,26 @@ pub enum Motion {
         radius: f64,
         /// Angular frequency, rad/s.
         omega: f64,
+        /// End of the motion.
+        end: f64,
+    },
+    /// The pose of `parent` times a wandering offset (in-hand motion; see the module
+    /// documentation).
+    Wander {
+        /// Body index of the parent (the hand).
+        parent: usize,
+        /// This body's pose in the parent's frame when the wander is zero.
+        offset: Pose,
+        /// Peak shift, in the parent's frame, metres.
+        shift: Vector3<f64>,
+        /// Axis of the turn, in this body's frame.
+        axis: Unit<Vector3<f64>>,
+        /// Peak turn, radians.
+        angle: f64,
+        /// Angular frequency, rad/s.
+        omega: f64,
+        /// Phase of the turn after the shift, radians.
+        phase: f64,
         /// End of the motion.
         end: f64,
     },
@@ -167,6 +207,9 @@ impl World {
         let segment = self.segment(body, t);
         match &segment.motion {
             Motion::Attached { parent, offset } => self.pose(*parent, t) * offset,
+            wander @ Motion::Wander { parent, .. } => {
+                self.pose(*parent, t) * wandered(wander, segment.start, t)
+            }
             other @ (Motion::Still(_)
             | Motion::Move { .. }
             | Motion::Circle { .. }
@@ -179,7 +222,7 @@ impl World {
         // Chains are short (hand → object → support); the bound guards against a cycle.
         for _ in 0..16 {
             match &self.segment(body, t).motion {
-                Motion::Attached { parent, .. } => body = *parent,
+                Motion::Attached { parent, .. } | Motion::Wander { parent, .. } => body = *parent,
                 Motion::Still(_)
                 | Motion::Move { .. }
                 | Motion::Circle { .. }
@@ -220,6 +263,9 @@ impl World {
         let segment = self.segment(body, t);
         match &segment.motion {
             Motion::Attached { parent, offset } => self.pose_with(*parent, t, sums) * offset,
+            wander @ Motion::Wander { parent, .. } => {
+                self.pose_with(*parent, t, sums) * wandered(wander, segment.start, t)
+            }
             other @ (Motion::Still(_)
             | Motion::Move { .. }
             | Motion::Circle { .. }
@@ -236,6 +282,34 @@ impl World {
 
 fn envelope(elapsed: f64, total: f64) -> f64 {
     min_jerk(elapsed / PATTERN_RAMP_S) * min_jerk((total - elapsed) / PATTERN_RAMP_S)
+}
+
+/// The wandering offset of a `Wander` segment that starts at `start`, at `t` (the identity
+/// wander for any other motion).
+fn wandered(motion: &Motion, start: f64, t: f64) -> Pose {
+    let Motion::Wander {
+        offset,
+        shift,
+        axis,
+        angle,
+        omega,
+        phase,
+        end,
+        ..
+    } = motion
+    else {
+        return Pose::identity();
+    };
+    let total = end - start;
+    let elapsed = (t - start).clamp(0.0, total);
+    let e = min_jerk(elapsed / WANDER_RAMP_S) * min_jerk((total - elapsed) / WANDER_RAMP_S);
+    let along = e * (omega * elapsed).sin();
+    let turn = e * (omega * elapsed + phase).sin();
+    let moved = shifted(offset, shift * along);
+    Pose::from_parts(
+        moved.translation,
+        moved.rotation * UnitQuaternion::from_axis_angle(axis, angle * turn),
+    )
 }
 
 fn evaluate(motion: &Motion, start: f64, t: f64) -> Pose {
@@ -272,8 +346,8 @@ fn evaluate(motion: &Motion, start: f64, t: f64) -> Pose {
             let a = amplitude * envelope(elapsed, end - start) * (omega * elapsed).sin();
             shifted(centre, direction * a)
         }
-        // Attached is resolved by the caller.
-        Motion::Attached { offset, .. } => *offset,
+        // Attached and Wander are resolved by the caller.
+        Motion::Attached { offset, .. } | Motion::Wander { offset, .. } => *offset,
     }
 }
 
@@ -357,8 +431,42 @@ pub struct Hold {
     pub start: f64,
     /// Release time.
     pub end: f64,
-    /// The object's pose in the hand's frame, constant over the hold.
+    /// The object's pose in the hand's frame, constant over the hold (but for in-hand
+    /// motion, after which it is the same again).
     pub offset: Pose,
+}
+
+/// A stretch of in-hand motion ([`Act::InHand`](crate::script::Act::InHand)).
+#[derive(Debug, Clone, PartialEq)]
+pub struct InHandMotion {
+    /// Hand index.
+    pub hand: usize,
+    /// Object body index.
+    pub object: usize,
+    /// Start, seconds.
+    pub start: f64,
+    /// End, seconds.
+    pub end: f64,
+    /// Peak shift of the object in the hand, metres.
+    pub shift_m: f64,
+    /// Peak turn of the object in the hand, radians.
+    pub turn_rad: f64,
+    /// Frequency, Hz.
+    pub frequency_hz: f64,
+}
+
+/// A hand resting on the table beside an object it does not hold
+/// ([`Act::RestBeside`](crate::script::Act::RestBeside)).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RestBeside {
+    /// Hand index.
+    pub hand: usize,
+    /// Object body index.
+    pub object: usize,
+    /// When the hand comes to rest, seconds.
+    pub start: f64,
+    /// When it leaves, seconds.
+    pub end: f64,
 }
 
 /// What the interpreter produced.
@@ -370,6 +478,12 @@ pub struct Simulated {
     pub events: Vec<RawEvent>,
     /// Every hold.
     pub holds: Vec<Hold>,
+    /// Every stretch of in-hand motion.
+    pub in_hand: Vec<InHandMotion>,
+    /// Every rest of a hand beside an object it does not hold.
+    pub rests: Vec<RestBeside>,
+    /// The instant of every signal given, by name.
+    pub signals: BTreeMap<&'static str, f64>,
     /// End of the last action.
     pub end: f64,
 }
@@ -397,6 +511,8 @@ struct HandState {
     hold_start: f64,
     hold_offset: Pose,
     interests: Vec<Interest>,
+    /// The object a hand rests beside, and since when.
+    resting: Option<(usize, f64)>,
     done: bool,
 }
 
@@ -444,6 +560,7 @@ pub fn run(script: &Script, rng: &mut Random) -> Result<Simulated, SynthError> {
         hold_start: 0.0,
         hold_offset: Pose::identity(),
         interests: Vec::new(),
+        resting: None,
         done: false,
     };
     let mut sim = Interpreter {
@@ -454,6 +571,8 @@ pub fn run(script: &Script, rng: &mut Random) -> Result<Simulated, SynthError> {
         signals: BTreeMap::new(),
         events: Vec::new(),
         holds: Vec::new(),
+        in_hand: Vec::new(),
+        rests: Vec::new(),
         interests: Vec::new(),
         joint_planned: None,
         out_of_order: 0,
@@ -471,6 +590,9 @@ pub fn run(script: &Script, rng: &mut Random) -> Result<Simulated, SynthError> {
         world,
         mut events,
         holds,
+        in_hand,
+        rests,
+        signals,
         ..
     } = sim;
     events.sort_by(|a, b| {
@@ -483,6 +605,9 @@ pub fn run(script: &Script, rng: &mut Random) -> Result<Simulated, SynthError> {
         world,
         events,
         holds,
+        in_hand,
+        rests,
+        signals,
         end,
     })
 }
@@ -495,6 +620,8 @@ struct Interpreter<'a> {
     signals: BTreeMap<&'static str, f64>,
     events: Vec<RawEvent>,
     holds: Vec<Hold>,
+    in_hand: Vec<InHandMotion>,
+    rests: Vec<RestBeside>,
     interests: Vec<Interest>,
     joint_planned: Option<(Target, Pose, Option<usize>)>,
     out_of_order: usize,
@@ -565,6 +692,8 @@ impl Interpreter<'_> {
         }
         let Some(act) = self.current(hand).cloned() else {
             self.hands[hand].done = true;
+            let time = self.hands[hand].time;
+            self.stop_resting(hand, time);
             if let Some(object) = self.hands[hand].holding {
                 return Err(SynthError::Script(format!(
                     "the {} hand still holds {} at the end of its script",
@@ -628,7 +757,9 @@ impl Interpreter<'_> {
             | Act::Stir(_)
             | Act::Wipe(_)
             | Act::Drink
-            | Act::Assemble { .. }) => self.act(hand, other_act)?,
+            | Act::Assemble { .. }
+            | Act::RestBeside(_)
+            | Act::InHand(..)) => self.act(hand, other_act)?,
         }
         self.hands[hand].next += 1;
         Ok(true)
@@ -821,6 +952,9 @@ impl Interpreter<'_> {
 
     fn act(&mut self, hand: usize, act: &Act) -> Result<(), SynthError> {
         let t = self.hands[hand].time;
+        if !matches!(act, Act::Pause(..)) {
+            self.stop_resting(hand, t);
+        }
         let end = match act {
             Act::Pause(low, high) => t + self.rng.uniform(*low, *high),
             Act::Reach(name) | Act::PreReach(name) => 'reach: {
@@ -984,6 +1118,8 @@ impl Interpreter<'_> {
                 relative,
                 insert,
             } => self.assemble(hand, onto, relative, *insert, t)?,
+            Act::RestBeside(name) => self.rest_beside(hand, name, t)?,
+            Act::InHand(low, high) => self.in_hand(hand, *low, *high, t)?,
             Act::Wait(_)
             | Act::Signal(_)
             | Act::Barrier(_)
@@ -992,6 +1128,120 @@ impl Interpreter<'_> {
         };
         self.hands[hand].time = end;
         Ok(())
+    }
+
+    /// Ends the hand's rest beside an object, if it rests, at `t`.
+    fn stop_resting(&mut self, hand: usize, t: f64) {
+        if let Some((object, start)) = self.hands[hand].resting.take() {
+            self.rests.push(RestBeside {
+                hand,
+                object,
+                start,
+                end: t,
+            });
+        }
+    }
+
+    /// Lays the free hand on the table beside `name`, on the side facing the hand's rest pose,
+    /// [`REST_BESIDE_M`] from the object's centre, fingers towards it.
+    fn rest_beside(&mut self, hand: usize, name: &str, t: f64) -> Result<f64, SynthError> {
+        if let Some(held) = self.hands[hand].holding {
+            return Err(SynthError::Script(format!(
+                "the {} hand rests beside {name} while it holds {}",
+                ["right", "left"][hand],
+                self.body_name(held)
+            )));
+        }
+        let object = self.object_body(name)?;
+        let centre = self.pose(object, t).translation.vector;
+        let mut side = self.script.rest[hand].translation.vector - centre;
+        side.z = 0.0;
+        let side = if side.norm() > 1e-6 {
+            side.normalize()
+        } else {
+            -Vector3::x()
+        };
+        let height = self.script.table_z + HAND_ON_TABLE_M;
+        let (low, high) = REST_BESIDE_M;
+        let d = self.rng.uniform(low, high);
+        let rise = height - centre.z;
+        let across = (d * d - rise * rise).max(0.0).sqrt();
+        let spot = centre + side * across;
+        let on_table = at(spot.x, spot.y, height, (-side.y).atan2(-side.x));
+        let above = shifted(&on_table, Vector3::z() * self.rng.uniform(0.05, 0.08));
+        let start = self.pose(hand, t);
+        let first = self.reach_time(distance(&start, &above));
+        let mid = self.move_to(hand, t, above, first, 0.0);
+        let second = self.rng.uniform(0.3, 0.45);
+        let end = self.move_to(hand, mid, on_table, second, 0.0);
+        // The table steadies the hand as a support steadies a holding one.
+        self.push(hand, end, Motion::Still(on_table), TREMOR_STEADIED);
+        self.hands[hand].resting = Some((object, end));
+        Ok(end)
+    }
+
+    /// In-hand motion of the held object (the module documentation's `Wander`).
+    fn in_hand(&mut self, hand: usize, low: f64, high: f64, t: f64) -> Result<f64, SynthError> {
+        let object = self.world.root(self.held(hand)?, t);
+        if self.holds_unity_of(1 - hand, object, t) {
+            return Err(SynthError::Script(format!(
+                "in-hand motion of {}, which both hands hold",
+                self.body_name(object)
+            )));
+        }
+        let hand_pose = self.pose(hand, t);
+        let offset = hand_pose.inverse() * self.pose(object, t);
+        let duration = self.rng.uniform(low, high);
+        let shift_m = self.rng.uniform(WANDER_SHIFT_M.0, WANDER_SHIFT_M.1);
+        let shift = self.rng.direction() * shift_m;
+        let axis = Unit::new_normalize(self.rng.direction());
+        let turn_rad = self.rng.uniform(
+            WANDER_TURN_DEG.0.to_radians(),
+            WANDER_TURN_DEG.1.to_radians(),
+        );
+        let frequency_hz = self
+            .rng
+            .uniform(WANDER_FREQUENCY_HZ.0, WANDER_FREQUENCY_HZ.1);
+        let phase = self.rng.uniform(0.0, std::f64::consts::TAU);
+        let end = t + duration;
+        self.push(hand, t, Motion::Still(hand_pose), TREMOR_FREE);
+        self.push(
+            object,
+            t,
+            Motion::Wander {
+                parent: hand,
+                offset,
+                shift,
+                axis,
+                angle: turn_rad,
+                omega: std::f64::consts::TAU * frequency_hz,
+                phase,
+                end,
+            },
+            0.0,
+        );
+        // The ramp brings the offset back to the grasp's: the object drives the hand again.
+        let settled = hand_pose * offset;
+        self.push(object, end, Motion::Still(settled), 0.0);
+        self.push(
+            hand,
+            end,
+            Motion::Attached {
+                parent: object,
+                offset: settled.inverse() * hand_pose,
+            },
+            TREMOR_FREE,
+        );
+        self.in_hand.push(InHandMotion {
+            hand,
+            object,
+            start: t,
+            end,
+            shift_m,
+            turn_rad,
+            frequency_hz,
+        });
+        Ok(end)
     }
 
     /// Whether `hand` holds `object` or an object attached to the same root.

@@ -6,7 +6,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use duet_synth::geometry::{Pose, components, mirror};
-use duet_synth::scenarios::SCENARIOS;
+use duet_synth::scenarios;
 use duet_synth::truth::{Mode, Side, collapsed};
 use duet_synth::{Noise, Params, SynthError, generate};
 
@@ -48,7 +48,7 @@ fn other_seeds_give_other_demonstrations() {
 
 #[test]
 fn truth_tiles_every_recording_and_follows_the_script() {
-    for scenario in &SCENARIOS {
+    for scenario in scenarios::all() {
         for mirrored in [false, true] {
             let mut reference: Option<Vec<duet_synth::truth::Unit>> = None;
             for noise in Noise::ALL {
@@ -98,7 +98,7 @@ fn truth_tiles_every_recording_and_follows_the_script() {
 
 #[test]
 fn mirrored_demonstrations_swap_the_hands_and_reflect_the_geometry() {
-    for scenario in &SCENARIOS {
+    for scenario in scenarios::all() {
         let plain = generate(&params(scenario.name, 5, Noise::None, 30.0, false)).unwrap();
         let mirrored = generate(&params(scenario.name, 5, Noise::None, 30.0, true)).unwrap();
         for (a, b) in plain.truth().units.iter().zip(&mirrored.truth().units) {
@@ -153,15 +153,24 @@ fn mirrored_demonstrations_swap_the_hands_and_reflect_the_geometry() {
 
 #[test]
 fn a_held_object_follows_its_hand_rigidly() {
-    for scenario in &SCENARIOS {
+    for scenario in scenarios::all() {
         for mirrored in [false, true] {
             let demo = generate(&params(scenario.name, 2, Noise::None, 120.0, mirrored)).unwrap();
             let holds = demo.holds();
             assert!(!holds.is_empty());
+            // In-hand motion (the extended set's `in_hand`) is the one time the grasp moves.
+            let in_hand = demo.in_hand();
             let mut checked = 0;
             for frame in demo.frames() {
                 for hold in &holds {
                     if frame.time < hold.start || frame.time > hold.end {
+                        continue;
+                    }
+                    if in_hand.iter().any(|motion| {
+                        motion.entity == hold.entity
+                            && motion.start <= frame.time
+                            && frame.time <= motion.end
+                    }) {
                         continue;
                     }
                     let hand = frame.poses[if hold.hand == Side::Right { 0 } else { 1 }].unwrap();
@@ -184,7 +193,7 @@ fn a_held_object_follows_its_hand_rigidly() {
 
 #[test]
 fn placed_objects_end_on_their_targets() {
-    for scenario in &SCENARIOS {
+    for scenario in scenarios::all() {
         let demo = generate(&params(scenario.name, 4, Noise::None, 60.0, false)).unwrap();
         let truth = demo.truth();
         let last = demo.frames().last().unwrap();
@@ -232,7 +241,7 @@ fn placed_objects_end_on_their_targets() {
 
 #[test]
 fn motion_is_smooth_and_objects_at_rest_are_static() {
-    for scenario in &SCENARIOS {
+    for scenario in scenarios::all() {
         let demo = generate(&params(scenario.name, 6, Noise::None, 120.0, false)).unwrap();
         let frames: Vec<_> = demo.frames().collect();
         let dt = 1.0 / 120.0;
@@ -259,11 +268,21 @@ fn motion_is_smooth_and_objects_at_rest_are_static() {
                 );
             }
         }
-        // Hands at rest tremble by a millimetre or two, no more.
-        let first = frames[0].poses[0].unwrap().translation.vector;
+        // Hands at rest tremble by a millimetre or two, no more (a take cut mid-hold starts
+        // with one hand carrying: the other is at rest).
+        let resting = if demo
+            .holds()
+            .iter()
+            .any(|h| h.start == 0.0 && h.hand == Side::Right)
+        {
+            1
+        } else {
+            0
+        };
+        let first = frames[0].poses[resting].unwrap().translation.vector;
         let early = frames[..30]
             .iter()
-            .map(|f| (f.poses[0].unwrap().translation.vector - first).norm());
+            .map(|f| (f.poses[resting].unwrap().translation.vector - first).norm());
         let wobble = early.fold(0.0, f64::max);
         assert!(
             wobble > 1e-5 && wobble < 4e-3,
