@@ -71,8 +71,28 @@ pub fn sweep(seeds: &[u64]) -> Vec<Case> {
 
 /// Every scenario × noise (mocap, markerless) × one of `rates` × mirroring, for `seeds`.
 pub fn sweep_at(seeds: &[u64], rates: &[f64]) -> Vec<Case> {
+    sweep_of(duet_synth::scenarios::SCENARIOS.iter(), seeds, rates)
+}
+
+/// [`sweep`] with the extended set too (`duet_synth::scenarios::EXTENDED`: the situations
+/// of the real takes), which the accuracy bars can switch to once the detector copes with
+/// them.
+pub fn sweep_extended(seeds: &[u64]) -> Vec<Case> {
+    sweep_extended_at(seeds, &[30.0, 60.0, 120.0])
+}
+
+/// [`sweep_at`] with the extended set too.
+pub fn sweep_extended_at(seeds: &[u64], rates: &[f64]) -> Vec<Case> {
+    sweep_of(duet_synth::scenarios::all(), seeds, rates)
+}
+
+fn sweep_of<'a>(
+    scenarios: impl Iterator<Item = &'a duet_synth::scenarios::ScenarioInfo>,
+    seeds: &[u64],
+    rates: &[f64],
+) -> Vec<Case> {
     let mut cases = Vec::new();
-    for info in &duet_synth::scenarios::SCENARIOS {
+    for info in scenarios {
         for noise in [Noise::Mocap, Noise::Markerless] {
             for &rate_hz in rates {
                 for mirror in [false, true] {
@@ -353,16 +373,59 @@ pub fn units_as_truth(
 
 /// Infers the coordination of an analysed demonstration and scores it against its truth.
 pub fn score_coordination(analysed: &Analysed) -> duet_synth::score::Score {
-    let coordination = duet_passes::infer_coordination(
+    let coordination = infer_coordination(analysed);
+    let prediction = duet_synth::score::Segmentation {
+        units: units_as_truth(&coordination, &analysed.graphs, &analysed.sampled),
+        events: Some(predicted_events(analysed, &coordination)),
+    };
+    let truth = analysed.demo.truth();
+    let truth_events = truth
+        .events
+        .iter()
+        .filter(|event| matches!(event.kind.as_str(), "grasp" | "release" | "place"))
+        .map(|event| duet_synth::score::ScoredEvent {
+            time: event.time,
+            kind: event.kind.clone(),
+            hand: event.hand,
+            object: Some(event.object.clone()),
+        })
+        .collect();
+    let truth = duet_synth::score::Segmentation {
+        units: truth.units.clone(),
+        events: Some(truth_events),
+    };
+    duet_synth::score::score(&prediction, &truth)
+}
+
+/// The Interaction Units of an analysed demonstration, with the default parameters (as
+/// `duet compile` infers them).
+pub fn infer_coordination(analysed: &Analysed) -> duet_ir::Coordination {
+    duet_passes::infer_coordination(
         &analysed.sampled,
         &analysed.graphs,
         &duet_passes::CoordinationParams::default(),
-    );
+    )
+}
+
+/// For every true grasp and release of an analysed demonstration, the signed error of the
+/// nearest predicted one (`duet_synth::score::event_timing`; the predictions are the
+/// primitives of its timeline, as [`score_coordination`] reads them).
+pub fn score_event_timing(analysed: &Analysed) -> Vec<duet_synth::score::TimingMatch> {
+    let coordination = infer_coordination(analysed);
+    let predicted = predicted_events(analysed, &coordination);
+    let truth = duet_synth::score::timed_truth_events(analysed.demo.truth());
+    duet_synth::score::event_timing(&predicted, &truth)
+}
+
+/// The events of the compiler's primitives, as `duet score` reads a timeline: grasp → grasp,
+/// release → release, a move with a target or a place → place.
+pub fn predicted_events(
+    analysed: &Analysed,
+    coordination: &duet_ir::Coordination,
+) -> Vec<duet_synth::score::ScoredEvent> {
     let primitives =
-        duet_passes::extract_primitives(&coordination, &analysed.graphs, &analysed.sampled);
-    // grasp → grasp, release → release, a move with a target → place (as `duet score` reads
-    // the compiler's primitives).
-    let events = primitives
+        duet_passes::extract_primitives(coordination, &analysed.graphs, &analysed.sampled);
+    primitives
         .iter()
         .filter_map(|primitive| {
             let kind = match (primitive.action, primitive.target) {
@@ -385,28 +448,7 @@ pub fn score_coordination(analysed: &Analysed) -> duet_synth::score::Score {
                 ),
             })
         })
-        .collect();
-    let prediction = duet_synth::score::Segmentation {
-        units: units_as_truth(&coordination, &analysed.graphs, &analysed.sampled),
-        events: Some(events),
-    };
-    let truth = analysed.demo.truth();
-    let truth_events = truth
-        .events
-        .iter()
-        .filter(|event| matches!(event.kind.as_str(), "grasp" | "release" | "place"))
-        .map(|event| duet_synth::score::ScoredEvent {
-            time: event.time,
-            kind: event.kind.clone(),
-            hand: event.hand,
-            object: Some(event.object.clone()),
-        })
-        .collect();
-    let truth = duet_synth::score::Segmentation {
-        units: truth.units.clone(),
-        events: Some(truth_events),
-    };
-    duet_synth::score::score(&prediction, &truth)
+        .collect()
 }
 
 /// How the recognised motion patterns of one demonstration compare with its truth.
@@ -450,4 +492,53 @@ pub fn score_patterns(analysed: &Analysed, params: &duet_passes::PatternParams) 
     }
     score.spurious = used.iter().filter(|used| !**used).count();
     score
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_extended_sweep_adds_the_situations_of_the_real_takes_to_the_standard_one() {
+        use duet_synth::scenarios::{EXTENDED, SCENARIOS, is_extended};
+        let standard = sweep(&[1]);
+        let extended = sweep_extended(&[1]);
+        assert!(standard.iter().all(|case| !is_extended(case.scenario)));
+        assert_eq!(extended[..standard.len()], standard[..]);
+        for info in &EXTENDED {
+            assert!(extended.iter().any(|case| case.scenario == info.name));
+        }
+        assert_eq!(
+            extended.len(),
+            standard.len() / SCENARIOS.len() * (SCENARIOS.len() + EXTENDED.len())
+        );
+    }
+
+    #[test]
+    fn every_true_grasp_and_release_but_the_cut_is_timed() {
+        let case = Case {
+            scenario: "cut_start",
+            noise: Noise::Mocap,
+            rate_hz: 60.0,
+            mirror: false,
+            seed: 1,
+        };
+        let Ok(analysed) = run_case(&case, &AnalysisParams::default()) else {
+            panic!("{} does not run", case.label());
+        };
+        let truth = analysed.demo.truth();
+        let matches = score_event_timing(&analysed);
+        let grasps_and_releases = truth
+            .events
+            .iter()
+            .filter(|event| matches!(event.kind.as_str(), "grasp" | "release"))
+            .count();
+        // The cup's grasp at t = 0 is where the take was cut.
+        assert_eq!(matches.len(), grasps_and_releases - 1);
+        assert!(matches.iter().all(|timing| timing.time > 0.0));
+        for timing in &matches {
+            let error = timing.error.unwrap_or(f64::INFINITY);
+            assert!(error.abs() < 0.5, "{timing:?}");
+        }
+    }
 }

@@ -12,6 +12,12 @@
 //!   when kind and hand agree, the object agrees when both name one, and the times are within
 //!   ±0.3 s. A prediction may give `events` (this schema) or `primitives` (the compiler's
 //!   timeline: `grasp`, `release`, and `move` with a `target`, which counts as `place`).
+//!
+//! **Event timing** ([`event_timing`], `duet-eval --events`) is separate: for every true
+//! `grasp` and `release`, the signed error (predicted − true, seconds) of the nearest
+//! predicted event of the same kind, hand and object, whatever the distance. A grasp at the
+//! first instant or a release at the last instant of a take is where the take was cut, not
+//! an instant to time ([`timed_truth_events`]).
 
 use std::fmt::Write as _;
 
@@ -19,7 +25,8 @@ use duet_ir::timeline::{ActionName, TimelinePrimitive, Unit};
 use duet_ir::truth::Event;
 use serde::{Deserialize, Serialize};
 
-use crate::truth::{Mode, Side, collapsed};
+use crate::noise::Noise;
+use crate::truth::{Mode, Side, Truth, collapsed};
 
 /// Half-width of the window around truth boundaries that frame accuracy ignores, seconds.
 pub const BOUNDARY_MARGIN_S: f64 = 0.25;
@@ -300,6 +307,140 @@ fn match_events(predicted: &[ScoredEvent], truth: &[ScoredEvent]) -> EventScore 
     }
 }
 
+/// The event kinds whose timing is measured.
+pub const TIMED_KINDS: [&str; 2] = ["grasp", "release"];
+
+/// How close a predicted grasp or release should be to the true one: 0.1 s with mocap noise
+/// (or none), 0.2 s with markerless noise.
+pub fn timing_tolerance(noise: Noise) -> f64 {
+    match noise {
+        Noise::None | Noise::Mocap => 0.1,
+        Noise::Markerless => 0.2,
+    }
+}
+
+/// One true grasp or release and how far from it the nearest predicted one is.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TimingMatch {
+    /// `grasp` or `release`.
+    pub kind: String,
+    /// The hand.
+    pub hand: Option<Side>,
+    /// The object.
+    pub object: Option<String>,
+    /// The true instant, seconds.
+    pub time: f64,
+    /// Predicted − true, seconds; `None` when nothing of the same kind, hand and object was
+    /// predicted.
+    pub error: Option<f64>,
+}
+
+/// The grasps and releases of a truth whose timing is measured: all of them but a grasp at
+/// the take's first instant or a release at its last (a hold open where the take was cut).
+pub fn timed_truth_events(truth: &Truth) -> Vec<ScoredEvent> {
+    let end = truth.units.last().map_or(0.0, |unit| unit.end);
+    truth
+        .events
+        .iter()
+        .filter(|event| TIMED_KINDS.contains(&event.kind.as_str()))
+        .filter(|event| {
+            !(event.kind == "grasp" && event.time <= 0.0
+                || event.kind == "release" && event.time >= end)
+        })
+        .map(|event| ScoredEvent {
+            time: event.time,
+            kind: event.kind.clone(),
+            hand: event.hand,
+            object: Some(event.object.clone()),
+        })
+        .collect()
+}
+
+/// Whether a predicted object names the true one: the same name, or a unity (`a+b`) of which
+/// it is a member.
+fn names_object(predicted: Option<&str>, truth: Option<&str>) -> bool {
+    match (predicted, truth) {
+        (Some(predicted), Some(truth)) => predicted.split('+').any(|member| member == truth),
+        (None, _) | (_, None) => true,
+    }
+}
+
+/// For every true grasp and release (of [`TIMED_KINDS`]), the signed error of the nearest
+/// predicted event of the same kind, hand and object. Not one to one: two true events may
+/// share their nearest prediction.
+pub fn event_timing(predicted: &[ScoredEvent], truth: &[ScoredEvent]) -> Vec<TimingMatch> {
+    truth
+        .iter()
+        .filter(|event| TIMED_KINDS.contains(&event.kind.as_str()))
+        .map(|event| {
+            let error = predicted
+                .iter()
+                .filter(|p| {
+                    p.kind == event.kind
+                        && (p.hand.is_none() || event.hand.is_none() || p.hand == event.hand)
+                        && names_object(p.object.as_deref(), event.object.as_deref())
+                })
+                .map(|p| p.time - event.time)
+                .min_by(|a, b| a.abs().total_cmp(&b.abs()).then(a.total_cmp(b)));
+            TimingMatch {
+                kind: event.kind.clone(),
+                hand: event.hand,
+                object: event.object.clone(),
+                time: event.time,
+                error,
+            }
+        })
+        .collect()
+}
+
+/// Timing figures of a set of true events.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TimingSummary {
+    /// True events.
+    pub events: usize,
+    /// Of those, how many have a predicted event of their kind, hand and object.
+    pub found: usize,
+    /// Median signed error of those found, seconds.
+    pub median_s: Option<f64>,
+    /// How many are found within the tolerance.
+    pub within: usize,
+    /// The tolerance, seconds.
+    pub tolerance_s: f64,
+}
+
+impl TimingSummary {
+    /// The figures of `matches` with this tolerance.
+    pub fn of<'a>(matches: impl IntoIterator<Item = &'a TimingMatch>, tolerance_s: f64) -> Self {
+        let mut events = 0;
+        let mut errors: Vec<f64> = Vec::new();
+        for timing in matches {
+            events += 1;
+            errors.extend(timing.error);
+        }
+        errors.sort_by(f64::total_cmp);
+        let median_s = match errors.len() {
+            0 => None,
+            n if n % 2 == 1 => Some(errors[n / 2]),
+            n => Some(0.5 * (errors[n / 2 - 1] + errors[n / 2])),
+        };
+        TimingSummary {
+            events,
+            found: errors.len(),
+            median_s,
+            within: errors
+                .iter()
+                .filter(|error| error.abs() <= tolerance_s + 1e-9)
+                .count(),
+            tolerance_s,
+        }
+    }
+
+    /// The fraction of all true events found within the tolerance.
+    pub fn within_fraction(&self) -> Option<f64> {
+        (self.events > 0).then(|| self.within as f64 / self.events as f64)
+    }
+}
+
 fn sequence(modes: &[Mode]) -> String {
     if modes.is_empty() {
         return "(none)".into();
@@ -418,6 +559,103 @@ mod tests {
         let events = result.events.unwrap();
         assert_eq!((events.predicted, events.matched), (1, 1));
         assert!(result.frame_accuracy.unwrap() < 0.6);
+    }
+
+    fn timed(time: f64, kind: &str, hand: Side, object: &str) -> ScoredEvent {
+        ScoredEvent {
+            time,
+            kind: kind.into(),
+            hand: Some(hand),
+            object: Some(object.into()),
+        }
+    }
+
+    #[test]
+    fn event_timing_takes_the_nearest_prediction_of_the_same_kind_hand_and_object() {
+        use Side::{Left, Right};
+        let truth = [
+            timed(1.0, "grasp", Left, "pan"),
+            timed(3.0, "release", Left, "pan"),
+            timed(2.0, "grasp", Right, "cover"),
+            // Not timed.
+            timed(2.5, "place", Right, "cover"),
+            // Nothing predicted for it.
+            timed(4.0, "grasp", Right, "spoon"),
+        ];
+        let predicted = [
+            // Early by 0.2 s; a later grasp of the pan is farther.
+            timed(0.8, "grasp", Left, "pan"),
+            timed(5.0, "grasp", Left, "pan"),
+            // The right hand's grasp of the pan at 1.0 is another hand's.
+            timed(1.0, "grasp", Right, "pan"),
+            // Late by 0.25 s, as the unity the pan is a member of.
+            timed(3.25, "release", Left, "cover+pan"),
+            // A release at 1.0 is not a grasp.
+            timed(1.0, "release", Left, "pan"),
+            // The cover's grasp 0.05 s late, and another 0.3 s early.
+            timed(1.7, "grasp", Right, "cover"),
+            timed(2.05, "grasp", Right, "cover"),
+            // A spoon grasp by the other hand.
+            timed(4.0, "grasp", Left, "spoon"),
+        ];
+        let matches = event_timing(&predicted, &truth);
+        let errors: Vec<(&str, Option<f64>)> = matches
+            .iter()
+            .map(|m| {
+                (
+                    m.kind.as_str(),
+                    m.error.map(|e| (e * 1000.0).round() / 1000.0),
+                )
+            })
+            .collect();
+        assert_eq!(
+            errors,
+            [
+                ("grasp", Some(-0.2)),
+                ("release", Some(0.25)),
+                ("grasp", Some(0.05)),
+                ("grasp", None)
+            ]
+        );
+        let summary = TimingSummary::of(&matches, 0.1);
+        assert_eq!((summary.events, summary.found, summary.within), (4, 3, 1));
+        // The median of −0.2, 0.05 and 0.25.
+        assert!((summary.median_s.unwrap() - 0.05).abs() < 1e-9);
+        assert_eq!(summary.within_fraction(), Some(0.25));
+        let grasps = TimingSummary::of(matches.iter().filter(|m| m.kind == "grasp"), 0.2);
+        // −0.2 and 0.05: the median is their mean, both within 0.2 s.
+        assert!((grasps.median_s.unwrap() + 0.075).abs() < 1e-9);
+        assert_eq!(grasps.within, 2);
+    }
+
+    #[test]
+    fn the_instants_a_take_is_cut_at_are_not_timed() {
+        let truth: Truth = serde_json::from_str(
+            r#"{"scenario":"cut","rate_hz":60.0,"noise":"none","hands":{"right":"r","left":"l"},
+            "units":[{"start":0,"end":2,"mode":"one_arm","right":"cup"},
+                     {"start":2,"end":3,"mode":"idle"},
+                     {"start":3,"end":5,"mode":"one_arm","left":"mug"}],
+            "events":[{"time":0,"kind":"grasp","hand":"right","object":"cup","on":null},
+                      {"time":2,"kind":"release","hand":"right","object":"cup","on":null},
+                      {"time":3,"kind":"grasp","hand":"left","object":"mug","on":null},
+                      {"time":5,"kind":"release","hand":"left","object":"mug","on":null}],
+            "final_poses":{}}"#,
+        )
+        .unwrap();
+        let timed: Vec<(f64, &str)> = timed_truth_events(&truth)
+            .iter()
+            .map(|e| {
+                (
+                    e.time,
+                    if e.kind == "grasp" {
+                        "grasp"
+                    } else {
+                        "release"
+                    },
+                )
+            })
+            .collect();
+        assert_eq!(timed, [(2.0, "release"), (3.0, "grasp")]);
     }
 
     #[test]

@@ -7,11 +7,19 @@
 //!                                     [--sweep NAME=V1,V2,…] [--rates R1,R2,…] [--verbose] [--debug]
 //! cargo run --release -p duet-eval -- --replicas [--seeds N] [--rates …] [--scenario NAME]
 //!                                     [--set-plan NAME=VALUE]…
+//! cargo run --release -p duet-eval -- --events [--seeds N] [--extended] [--scenario NAME] [--verbose]
 //! ```
+//! `--events` prints the timing of grasps and releases against the truth: per scenario and
+//! noise, the median signed error (predicted − true) and the fraction within 0.1 s (mocap) or
+//! 0.2 s (markerless). `--extended` adds the situations of the real takes
+//! (`duet_synth::scenarios::EXTENDED`) to any table; their totals are the `new` rows, apart
+//! from the standard set's `all` rows.
 //! `DUET_EVAL_SPURIOUS=1` lists every missed placement and spurious object–object interaction.
 
-use duet_eval::{Analysed, Case, SceneScore, run_case, score_scene, sweep_at};
+use duet_eval::{Analysed, Case, SceneScore, run_case, score_scene, sweep_at, sweep_extended_at};
 use duet_passes::AnalysisParams;
+use duet_synth::scenarios::is_extended;
+use duet_synth::score::{TimingMatch, TimingSummary, timing_tolerance};
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -41,7 +49,14 @@ fn main() {
                 .collect()
         })
         .unwrap_or_else(|| vec![30.0, 60.0, 120.0]);
-    let sweep = |seeds: &[u64]| -> Vec<Case> { sweep_at(seeds, &rates) };
+    let extended = args.iter().any(|arg| arg == "--extended");
+    let sweep = |seeds: &[u64]| -> Vec<Case> {
+        if extended {
+            sweep_extended_at(seeds, &rates)
+        } else {
+            sweep_at(seeds, &rates)
+        }
+    };
 
     if args.iter().any(|arg| arg == "--paper") {
         paper_table(&params);
@@ -69,6 +84,11 @@ fn main() {
             }
         }
         replicas_report(&sweep(&seed_list), only, &plan_params);
+        return;
+    }
+
+    if args.iter().any(|arg| arg == "--events") {
+        events_report(&sweep(&seed_list), only, &params, verbose);
         return;
     }
 
@@ -146,23 +166,46 @@ fn main() {
             score.spurious_placements
         );
     }
-    for noise in ["mocap", "markerless"] {
-        let mut total = SceneScore::default();
-        for (_, score) in rows
-            .iter()
-            .filter(|(key, _)| key.ends_with(&format!(" {noise}")))
-        {
-            total.add(score);
+    for (set, new) in [("all", false), ("new", true)] {
+        for noise in ["mocap", "markerless"] {
+            let mut total = SceneScore::default();
+            let mut any = false;
+            for (_, score) in rows.iter().filter(|(key, _)| {
+                key.ends_with(&format!(" {noise}")) && is_extended(total_key(key)) == new
+            }) {
+                total.add(score);
+                any = true;
+            }
+            if any {
+                print_total(set, noise, &total);
+            }
         }
-        println!(
-            "| all | {noise} | {:.2} % | {}/{} ({:.1} %) | {} |",
-            100.0 * total.ho_accuracy(),
-            total.placements_found,
-            total.placements,
-            100.0 * total.placement_recall(),
-            total.spurious_placements
-        );
     }
+}
+
+/// The scenario of a row's key (`scenario noise`).
+fn total_key(key: &str) -> &str {
+    key.split_once(' ').map_or(key, |(scenario, _)| scenario)
+}
+
+/// The key of a case's total row: `all` for the standard set, `new` for the extended one.
+fn set_of(case: &Case) -> &'static str {
+    if is_extended(case.scenario) {
+        "new"
+    } else {
+        "all"
+    }
+}
+
+fn print_total(set: &str, noise: &str, total: &SceneScore) {
+    println!(
+        "| {set} | {noise} | {:.2} % | {}/{} ({:.1} %) | {} |",
+        100.0 * total.ho_accuracy(),
+        total.placements_found,
+        total.placements,
+        100.0 * total.placement_recall(),
+        total.spurious_placements
+    );
 }
 
 /// The totals per noise profile (mocap, markerless) and the most spurious OO in one demo.
@@ -341,7 +384,7 @@ fn coordination_report(
         }
         for key in [
             format!("{} {}", case.scenario, case.noise.as_str()),
-            format!("all {}", case.noise.as_str()),
+            format!("{} {}", set_of(case), case.noise.as_str()),
         ] {
             let index = rows
                 .iter()
@@ -365,7 +408,7 @@ fn coordination_report(
             }
         }
     }
-    rows.sort_by_key(|(key, _)| key.starts_with("all "));
+    rows.sort_by_key(|(key, _)| key.starts_with("all ") || key.starts_with("new "));
     println!(
         "| scenario | noise | mode sequence right | frame-wise mode | sequential units found | dominant/reference right | events: precision, recall |"
     );
@@ -384,6 +427,76 @@ fn coordination_report(
             row.found,
             100.0 * row.events_matched as f64 / row.events_predicted.max(1) as f64,
             100.0 * row.events_matched as f64 / row.events_truth.max(1) as f64
+        );
+    }
+}
+
+/// Timing of grasps and releases per scenario and noise: how many true events have a
+/// predicted one of their kind, hand and object, the median signed error and the fraction
+/// within the profile's tolerance; the standard set's totals (`all`) and the extended set's
+/// (`new`) last.
+fn events_report(cases: &[Case], only: Option<&String>, params: &AnalysisParams, verbose: bool) {
+    let mut rows: Vec<(String, f64, Vec<TimingMatch>)> = Vec::new();
+    for case in cases {
+        if only.is_some_and(|scenario| scenario != case.scenario) {
+            continue;
+        }
+        let analysed = analyse(case, params);
+        let matches = duet_eval::score_event_timing(&analysed);
+        let tolerance = timing_tolerance(case.noise);
+        if verbose {
+            let far: Vec<String> = matches
+                .iter()
+                .filter(|m| m.error.is_none_or(|error| error.abs() > tolerance))
+                .map(|m| {
+                    format!(
+                        "{} {} {} at {:.2} s: {}",
+                        m.kind,
+                        m.hand.map_or("?", |hand| hand.as_str()),
+                        m.object.as_deref().unwrap_or("?"),
+                        m.time,
+                        m.error
+                            .map_or("missed".to_owned(), |error| format!("{error:+.3} s"))
+                    )
+                })
+                .collect();
+            println!("{:<48} {}", case.label(), far.join("; "));
+        }
+        for key in [
+            format!("{} {}", case.scenario, case.noise.as_str()),
+            format!("{} {}", set_of(case), case.noise.as_str()),
+        ] {
+            match rows.iter_mut().find(|(name, _, _)| *name == key) {
+                Some((_, _, all)) => all.extend(matches.iter().cloned()),
+                None => rows.push((key, tolerance, matches.clone())),
+            }
+        }
+    }
+    rows.sort_by_key(|(key, _, _)| key.starts_with("all ") || key.starts_with("new "));
+    println!(
+        "| scenario | noise | grasps found | grasp median error | grasps within | releases found | release median error | releases within |"
+    );
+    println!("|---|---|---|---|---|---|---|---|");
+    let cells = |summary: &TimingSummary| {
+        format!(
+            "{}/{} | {} | {:.1} % (±{} s)",
+            summary.found,
+            summary.events,
+            summary
+                .median_s
+                .map_or("n/a".to_owned(), |median| format!("{median:+.3} s")),
+            100.0 * summary.within_fraction().unwrap_or(0.0),
+            summary.tolerance_s
+        )
+    };
+    for (key, tolerance, matches) in &rows {
+        let (scenario, noise) = key.split_once(' ').unwrap_or((key, ""));
+        let of =
+            |kind: &str| TimingSummary::of(matches.iter().filter(|m| m.kind == kind), *tolerance);
+        println!(
+            "| {scenario} | {noise} | {} | {} |",
+            cells(&of("grasp")),
+            cells(&of("release"))
         );
     }
 }
