@@ -230,6 +230,14 @@ fn synth_lists_writes_and_rejects() {
         "handover",
         "tray",
         "wipe",
+        // The extended set, after the standard one.
+        "still_hold",
+        "in_hand",
+        "two_hand_still",
+        "rest_beside",
+        "long_handover",
+        "cut_start",
+        "cut_end",
     ] {
         assert!(
             list.stdout.lines().any(|line| line.starts_with(scenario)),

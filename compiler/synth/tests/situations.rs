@@ -369,3 +369,21 @@ fn the_wrists_hold_objects_as_far_from_their_centres_as_in_the_real_takes() {
         }
     }
 }
+
+#[test]
+fn the_extended_set_is_deterministic_for_a_seed() {
+    for info in &EXTENDED {
+        let params = Params {
+            scenario: info.name.into(),
+            seed: 7,
+            noise: Noise::Markerless,
+            rate_hz: 60.0,
+            mirror: false,
+            bench: None,
+        };
+        let a = generate(&params).unwrap();
+        let b = generate(&params).unwrap();
+        assert_eq!(a.truth().to_json(), b.truth().to_json(), "{}", info.name);
+        assert!(a.frames().eq(b.frames()), "{}", info.name);
+    }
+}
