@@ -7,7 +7,9 @@
 //! truth ([`truth`]) is derived from those events by one function, [`truth::derive_units`].
 //! A [`Demo`] then yields frames with a noise profile ([`noise`]) applied, which the writers
 //! ([`mod@write`]) stream to canonical CSV, Motive CSV or MCAP. [`score`] compares a predicted
-//! timeline with a truth file.
+//! timeline with a truth file and times its grasps and releases. [`scenarios::EXTENDED`] are
+//! the situations of real takes (in-hand motion, still holds, takes cut mid-hold, …) that the
+//! standard set lacks.
 //!
 //! ```
 //! let params = duet_synth::Params { scenario: "pan_cover".into(), ..Default::default() };

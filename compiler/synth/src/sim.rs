@@ -436,7 +436,7 @@ pub struct Hold {
     pub offset: Pose,
 }
 
-/// A stretch of in-hand motion ([`Act::InHand`](crate::script::Act::InHand)).
+/// A stretch of in-hand motion ([`Act::InHand`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct InHandMotion {
     /// Hand index.
@@ -456,7 +456,7 @@ pub struct InHandMotion {
 }
 
 /// A hand resting on the table beside an object it does not hold
-/// ([`Act::RestBeside`](crate::script::Act::RestBeside)).
+/// ([`Act::RestBeside`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RestBeside {
     /// Hand index.
