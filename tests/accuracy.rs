@@ -2,8 +2,9 @@
 //! ground truth (`duet-eval`, the same code that prints the book's tables).
 //!
 //! - HO per frame (the right object, unity, or none) ≥ 98 % with mocap noise and ≥ 95 % with
-//!   markerless noise, ignoring ±0.25 s around truth transitions; every scenario × mirror ×
-//!   30/60/120 Hz, two seeds.
+//!   markerless noise, ignoring ±0.25 s around truth transitions; every scenario of the
+//!   extended set (standard and learnt from real takes) × mirror × 30/60/120 Hz, two seeds.
+//! - Coordination: mode sequences ≥ 97 % / ≥ 95 %, frame-wise modes ≥ 99 % / ≥ 98 %.
 //! - Placements onto tracked objects found ≥ 95 %, and at most one spurious object–object
 //!   interaction per demonstration.
 //! - The tray and the two items on it are one unity while carried.
@@ -12,7 +13,9 @@
 // A test that cannot generate its demonstration should stop right there.
 #![allow(clippy::expect_used)]
 
-use duet_eval::{Case, SceneScore, predicted_object, run_case, score_scene, sweep, truth_object};
+use duet_eval::{
+    Case, SceneScore, predicted_object, run_case, score_scene, sweep, sweep_extended, truth_object,
+};
 use duet_ir::{InteractionKind, Node, Side};
 use duet_passes::{AnalysisParams, ConditioningParams, condition, detect_interactions};
 use duet_synth::Noise;
@@ -23,7 +26,7 @@ fn interaction_detection_meets_its_bars() {
     let params = AnalysisParams::default();
     let mut totals = [SceneScore::default(), SceneScore::default()];
     let mut worst_spurious = (0, String::new());
-    for case in sweep(&[1, 2]) {
+    for case in sweep_extended(&[1, 2]) {
         let analysed = run_case(&case, &params).expect("generates");
         let score = score_scene(&analysed);
         if score.spurious_placements > worst_spurious.0 {
@@ -203,16 +206,18 @@ fn no_edge_is_invented_across_a_long_gap() {
     );
 }
 
-/// Coordination: the collapsed mode sequence matches the truth in ≥ 97 % of mocap and ≥ 90 %
-/// of markerless demonstrations, frame-wise modes are ≥ 97 % and ≥ 93 % right, and every
-/// sequential unit found has the right dominant and reference object.
+/// Coordination, on the extended set (the standard scenarios and the situations learnt from
+/// real takes: still holds, in-hand motion, long handovers, cut takes): the collapsed mode
+/// sequence matches the truth in ≥ 97 % of mocap and ≥ 95 % of markerless demonstrations,
+/// frame-wise modes are ≥ 99 % and ≥ 98 % right, and every sequential unit found has the
+/// right dominant and reference object.
 #[test]
 fn coordination_meets_its_bars() {
     let params = AnalysisParams::default();
     let (mut sequences, mut demos) = ([0usize; 2], [0usize; 2]);
     let (mut frames_right, mut frames) = ([0.0f64; 2], [0usize; 2]);
     let (mut found, mut agreed) = (0, 0);
-    for case in sweep(&[1, 2]) {
+    for case in sweep_extended(&[1, 2]) {
         let analysed = run_case(&case, &params).expect("generates");
         let score = duet_eval::score_coordination(&analysed);
         let slot = usize::from(case.noise == Noise::Markerless);
@@ -223,19 +228,25 @@ fn coordination_meets_its_bars() {
         found += score.roles.found;
         agreed += score.roles.agreed;
     }
-    let sequence_rate = sequences[0] as f64 / demos[0] as f64;
+    let sequence_rate = |slot: usize| sequences[slot] as f64 / demos[slot] as f64;
     let frame_rate = |slot: usize| frames_right[slot] / frames[slot] as f64;
     assert!(
-        sequence_rate >= 0.97,
-        "mocap mode sequences right: {sequence_rate:.4}"
+        sequence_rate(0) >= 0.97,
+        "mocap mode sequences right: {:.4}",
+        sequence_rate(0)
     );
     assert!(
-        frame_rate(0) >= 0.97,
+        sequence_rate(1) >= 0.95,
+        "markerless mode sequences right: {:.4}",
+        sequence_rate(1)
+    );
+    assert!(
+        frame_rate(0) >= 0.99,
         "mocap frame-wise modes: {:.4}",
         frame_rate(0)
     );
     assert!(
-        frame_rate(1) >= 0.93,
+        frame_rate(1) >= 0.98,
         "markerless frame-wise modes: {:.4}",
         frame_rate(1)
     );

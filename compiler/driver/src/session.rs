@@ -487,7 +487,11 @@ pub fn cut_hold_warnings(
     scene: &SceneGraphs,
     sampled: &SampledRecording,
 ) -> Vec<Diagnostic> {
-    let time = |frame: usize| sampled.clock.time(frame.min(sampled.clock.frames.saturating_sub(1)));
+    let time = |frame: usize| {
+        sampled
+            .clock
+            .time(frame.min(sampled.clock.frames.saturating_sub(1)))
+    };
     let mut warnings: Vec<Diagnostic> = held_from_start(coordination)
         .into_iter()
         .map(|held| {

@@ -66,7 +66,11 @@ pub fn unheld_warnings(
     scene: &duet_ir::SceneGraphs,
     sampled: &duet_ir::SampledRecording,
 ) -> Vec<duet_ir::Diagnostic> {
-    let time = |frame: usize| sampled.clock.time(frame.min(sampled.clock.frames.saturating_sub(1)));
+    let time = |frame: usize| {
+        sampled
+            .clock
+            .time(frame.min(sampled.clock.frames.saturating_sub(1)))
+    };
     scene
         .airborne
         .iter()
@@ -117,7 +121,12 @@ pub fn plan_actions(
     });
     coordination.primitives = actions;
     let mut warnings = unheld_warnings(scene, sampled);
-    warnings.extend(allocate_arms(&mut coordination.primitives, robots, scene, sampled));
+    warnings.extend(allocate_arms(
+        &mut coordination.primitives,
+        robots,
+        scene,
+        sampled,
+    ));
     warnings.extend(retarget_grasps(
         &mut coordination,
         scene,

@@ -64,6 +64,10 @@ duet_stdlib::declare_parameters! {
         /// neither moves (m): in real takes the wrist sits 15–20 cm from a cup's centre and 30
         /// cm from a box's.
         pub still_hold_distance_m: f64 = 0.35, unit "m";
+        /// Where both hands are near an object in the air that neither is seen to hold, the
+        /// one that last held it keeps it unless the other is nearer by more than this (m, a
+        /// hand's width).
+        pub hold_switch_m: f64 = 0.05, unit "m";
         /// A gap shorter than this in one hand's hold of an object, while the hand stays
         /// within `still_hold_distance_m` of it, is not a release (s): a hand lets go by
         /// moving away.

@@ -15,7 +15,7 @@
 //!   `support_tolerance_m`, and not resting on another object.
 //! - **Holds in the air** ([`hold_in_the_air`]). An object in the air that no hand is
 //!   assigned is held by a free hand within `still_hold_distance_m`: the hand that last held
-//!   it when it is near, else the nearest.
+//!   it, unless the other is nearer by more than `hold_switch_m`.
 //! - **Dropouts** ([`bridge_dropouts`]). A hand lets go by moving away: a gap of under
 //!   `max_dropout_s` in its hold of one node, while it stays near, is not a release.
 //! - **The check** ([`airborne`]): every object's stretches in the air, with the parts no
@@ -179,8 +179,8 @@ fn offset(
 }
 
 /// Frames where no hand holds `object` in `assigned` though it is in the air go to a free
-/// hand within `still_hold_distance_m`: the one that last held it when it is there, else the
-/// nearer. Objects in turn, by id.
+/// hand within `still_hold_distance_m`: the one that last held it, unless the other is nearer
+/// by more than `hold_switch_m`. Objects in turn, by id.
 #[expect(
     clippy::needless_range_loop,
     reason = "a frame indexes both hands' assignments"
@@ -220,13 +220,21 @@ pub(super) fn hold_in_the_air(
                     let distance = hand_distance(context, side, object, k)?;
                     (distance <= context.params.still_hold_distance_m).then_some(distance)
                 };
-                let chosen = match holder.filter(|&side| free_and_near(side).is_some()) {
-                    Some(side) => Some(side),
-                    None => Side::BOTH
-                        .into_iter()
-                        .filter_map(|side| free_and_near(side).map(|distance| (side, distance)))
-                        .min_by(|a, b| a.1.total_cmp(&b.1))
-                        .map(|(side, _)| side),
+                let nearest = Side::BOTH
+                    .into_iter()
+                    .filter_map(|side| free_and_near(side).map(|distance| (side, distance)))
+                    .min_by(|a, b| a.1.total_cmp(&b.1));
+                // The last holder keeps the object unless the other hand is clearly nearer.
+                let chosen = match (
+                    holder.and_then(|side| Some((side, free_and_near(side)?))),
+                    nearest,
+                ) {
+                    (Some((side, distance)), Some((_, closest)))
+                        if distance <= closest + context.params.hold_switch_m =>
+                    {
+                        Some(side)
+                    }
+                    (_, nearest) => nearest.map(|(side, _)| side),
                 };
                 if let Some(side) = chosen {
                     assigned[side as usize][k] = Some(Node::Object(object));
