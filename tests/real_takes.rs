@@ -83,7 +83,7 @@ fn objects_off_the_table_are_held_in_every_manipnet_take() {
                 InteractionKind::HandObject { object: node, .. } if node_has(node) => {
                     Some((interaction.start, interaction.end))
                 }
-                _ => None,
+                InteractionKind::HandObject { .. } | InteractionKind::ObjectObject { .. } => None,
             })
             .collect();
         let held = |k: usize| holds.iter().any(|&(start, end)| start <= k && k < end);
