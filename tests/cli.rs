@@ -395,11 +395,14 @@ fn scratch_copy_of_pan_cover(purpose: &str) -> (PathBuf, PathBuf, String) {
 #[test]
 fn the_manifest_tunes_the_analysis() {
     let (scratch, recording, manifest) = scratch_copy_of_pan_cover("analysis");
-    // Demand more shared information than any motion carries and a dwell longer than the
-    // demonstration: nothing is grasped.
+    // Demand more shared information than any motion carries, a dwell longer than the
+    // demonstration and a hand at an object's centre to hold it in the air: nothing is
+    // grasped.
     std::fs::write(
         scratch.join("pan_cover.scene.toml"),
-        format!("{manifest}\n[analysis]\nmi_threshold_bits = 100.0\ndwell_s = 100.0\n"),
+        format!(
+            "{manifest}\n[analysis]\nmi_threshold_bits = 100.0\ndwell_s = 100.0\nstill_hold_distance_m = 0.0\n"
+        ),
     )
     .expect("write manifest");
     let run = duet(&["compile", &recording.to_string_lossy(), "--emit", "scene"]);

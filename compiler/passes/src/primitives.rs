@@ -676,12 +676,17 @@ pub fn allocate_arms(
                 .iter()
                 .any(|&(a, s, e)| a == arm && s <= to && from <= e)
         };
-        let arm =
-            if all_reach(preferred) || !(all_reach(other(preferred)) && free(other(preferred))) {
-                preferred
-            } else {
-                other(preferred)
-            };
+        // The arm on the hand's side when it reaches everything and is free; else the other
+        // when it is free and reaches (or when the preferred is busy: one arm cannot do two
+        // things at once, and an unreachable pose is a warning, not a clash).
+        let alternative = other(preferred);
+        let arm = if all_reach(preferred) && free(preferred) {
+            preferred
+        } else if free(alternative) && (all_reach(alternative) || !free(preferred)) {
+            alternative
+        } else {
+            preferred
+        };
         for &i in &indices {
             primitives[i].arm = Some(arm);
             if !reaches(arm, &primitives[i]) {

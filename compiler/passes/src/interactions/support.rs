@@ -285,9 +285,9 @@ pub(super) fn bridge_dropouts(
     }
 }
 
-/// Every object's stretches in the air, with the parts that no interaction of `interactions`
-/// holds, falls excepted: an unheld stretch shorter than `max_fall_s` that ends where the
-/// object comes to rest again.
+/// Every object's stretches in the air (touches of a support shorter than `max_dropout_s`
+/// merged), with the parts that no interaction of `interactions` holds, falls excepted: an
+/// unheld stretch shorter than `max_fall_s` that ends where the object comes to rest again.
 pub(super) fn airborne(
     context: &Context,
     interactions: &[Interaction],
@@ -307,8 +307,17 @@ pub(super) fn airborne(
                 }
             }
         }
+        // One stretch in the air per lift: touches of a support shorter than `max_dropout_s`
+        // (a carried object skimming its rest height) do not split it.
+        let mut stretches: Vec<(usize, usize)> = Vec::new();
         for (start, end) in runs_where(air.len(), |k| air[k], 1) {
-            let unheld = runs_where(end - start, |i| !held[start + i], 1)
+            match stretches.last_mut() {
+                Some(last) if start - last.1 <= context.timing.max_dropout => last.1 = end,
+                _ => stretches.push((start, end)),
+            }
+        }
+        for (start, end) in stretches {
+            let unheld = runs_where(end - start, |i| air[start + i] && !held[start + i], 1)
                 .into_iter()
                 .map(|(from, to)| (start + from, start + to))
                 .filter(|&(from, to)| {
