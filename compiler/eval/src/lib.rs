@@ -6,6 +6,7 @@
 //! accuracy tables and the accuracy tests (`tests/accuracy.rs`) are both made from here, so
 //! the figures printed and the bars enforced cannot drift apart.
 
+pub mod real;
 pub mod replica;
 
 use duet_driver::Session;

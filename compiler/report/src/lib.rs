@@ -34,7 +34,7 @@ pub use text::{dot as escape_dot, xml as escape_xml};
 
 use plot::{Chart, Line, Shade, Threshold};
 use text::{num, xml};
-use timeline::{Marker, Row, Segment};
+use timeline::{Band, BandKind, Marker, Row, Segment};
 
 /// One row of the report's parameter table.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -221,6 +221,7 @@ impl Page<'_> {
                 .collect(),
             markers: Vec::new(),
             group_start: false,
+            bands: Vec::new(),
         });
         for side in Side::BOTH {
             let mut markers = Vec::new();
@@ -291,6 +292,50 @@ impl Page<'_> {
                     .collect(),
                 markers,
                 group_start: false,
+                bands: Vec::new(),
+            });
+        }
+        // Each object's stretches in the air, and in red the parts no hand holds: at every
+        // frame an object is supported, held or falling.
+        for &object in &scene
+            .airborne
+            .iter()
+            .map(|airborne| airborne.object)
+            .collect::<std::collections::BTreeSet<_>>()
+        {
+            let mut bands = Vec::new();
+            for airborne in scene.airborne.iter().filter(|a| a.object == object) {
+                bands.push(Band {
+                    start_s: self.time(airborne.start),
+                    end_s: self.time(airborne.end),
+                    kind: BandKind::Airborne,
+                    title: format!(
+                        "{} in the air {} s to {} s",
+                        self.entity(object),
+                        num(self.time(airborne.start), 2),
+                        num(self.time(airborne.end), 2)
+                    ),
+                });
+                for &(start, end) in &airborne.unheld {
+                    bands.push(Band {
+                        start_s: self.time(start),
+                        end_s: self.time(end),
+                        kind: BandKind::Unheld,
+                        title: format!(
+                            "{} in the air {} s to {} s and no hand holds it",
+                            self.entity(object),
+                            num(self.time(start), 2),
+                            num(self.time(end), 2)
+                        ),
+                    });
+                }
+            }
+            rows.push(Row {
+                name: format!("{} in the air", self.entity(object)),
+                segments: Vec::new(),
+                markers: Vec::new(),
+                group_start: false,
+                bands,
             });
         }
         if let Some(truth) = self.report.truth {
@@ -314,6 +359,7 @@ impl Page<'_> {
                     .collect(),
                 markers: Vec::new(),
                 group_start: true,
+                bands: Vec::new(),
             });
             for side in Side::BOTH {
                 let markers = truth
@@ -369,6 +415,7 @@ impl Page<'_> {
                         .collect(),
                     markers,
                     group_start: false,
+                    bands: Vec::new(),
                 });
             }
         }
@@ -387,7 +434,7 @@ impl Page<'_> {
             ));
         }
         out.push_str(
-            "· ▼ grasp ▲ release ◆ place (an object comes to rest on another) · thin lines: unit boundaries",
+            "· ▼ grasp ▲ release ◆ place (an object comes to rest on another) · thin lines: unit boundaries · <span class=\"key band-air\"></span>an object in the air <span class=\"key band-unheld\"></span>in the air and no hand holds it",
         );
         if self.report.truth.is_some() {
             out.push_str(" · the lower bars are the ground truth");

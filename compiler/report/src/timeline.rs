@@ -78,6 +78,40 @@ pub struct Row {
     pub markers: Vec<(f64, Marker, String)>,
     /// Extra space above this row (starts a group, e.g. the truth).
     pub group_start: bool,
+    /// Shaded stretches (an object in the air, and the parts no hand holds), drawn under the
+    /// segments.
+    pub bands: Vec<Band>,
+}
+
+/// A shaded stretch of a row.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Band {
+    /// Start (s).
+    pub start_s: f64,
+    /// End (s).
+    pub end_s: f64,
+    /// What it shows.
+    pub kind: BandKind,
+    /// Tooltip (untrusted).
+    pub title: String,
+}
+
+/// What a band shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BandKind {
+    /// The object is off every support.
+    Airborne,
+    /// The object is in the air and no hand holds it (the analysis lost a hold).
+    Unheld,
+}
+
+impl BandKind {
+    fn class(self) -> &'static str {
+        match self {
+            BandKind::Airborne => "band-air",
+            BandKind::Unheld => "band-unheld",
+        }
+    }
 }
 
 /// The rows as one SVG, with the detected units' boundaries drawn across every row.
@@ -116,6 +150,18 @@ pub fn svg(rows: &[Row], boundaries_s: &[f64], duration_s: f64) -> String {
             num(plot_w, 1),
             num(ROW, 1)
         ));
+        for band in &row.bands {
+            let (x0, x1) = (x(band.start_s), x(band.end_s));
+            out.push_str(&format!(
+                "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" class=\"{}\"><title>{}</title></rect>\n",
+                num(x0, 1),
+                num(top, 1),
+                num((x1 - x0).max(0.5), 1),
+                num(ROW, 1),
+                band.kind.class(),
+                xml(&band.title)
+            ));
+        }
         for segment in &row.segments {
             let (x0, x1) = (x(segment.start_s), x(segment.end_s));
             let width = (x1 - x0).max(0.5);

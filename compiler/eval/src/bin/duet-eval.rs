@@ -15,6 +15,9 @@
 //! (`duet_synth::scenarios::EXTENDED`) to any table; their totals are the `new` rows, apart
 //! from the standard set's `all` rows.
 //! `DUET_EVAL_SPURIOUS=1` lists every missed placement and spurious object–object interaction.
+//!
+//! `--real FOLDER [--sweep NAME=V1,…] [--set …]` runs the label-free check of real takes
+//! (`duet_eval::real`) on every take folder under FOLDER: `--real ../shared/real/manipnet`.
 
 use duet_eval::{Analysed, Case, SceneScore, run_case, score_scene, sweep_at, sweep_extended_at};
 use duet_passes::AnalysisParams;
@@ -57,6 +60,11 @@ fn main() {
             sweep_at(seeds, &rates)
         }
     };
+
+    if let Some(folder) = value_of("--real") {
+        real_report(folder, &params, value_of("--sweep").map(String::as_str));
+        return;
+    }
 
     if args.iter().any(|arg| arg == "--paper") {
         paper_table(&params);
@@ -586,6 +594,85 @@ fn analyse(case: &duet_eval::Case, params: &AnalysisParams) -> Analysed {
 fn parse_setting(text: &str) -> Option<(&str, f64)> {
     let (name, value) = text.split_once('=')?;
     Some((name, value.parse().ok()?))
+}
+
+/// The label-free check of the real takes under `folder` (each sub-folder a take, or the
+/// folder itself): per take, or per value of one swept parameter, the worst take's figures.
+fn real_report(folder: &str, params: &AnalysisParams, sweep: Option<&str>) {
+    use duet_eval::real::{DiskFolder, RealScore, score_real_take};
+    let root = std::path::PathBuf::from(folder);
+    let mut takes: Vec<std::path::PathBuf> = std::fs::read_dir(&root)
+        .map(|entries| {
+            entries
+                .filter_map(|entry| entry.ok().map(|entry| entry.path()))
+                .filter(|path| path.is_dir())
+                .collect()
+        })
+        .unwrap_or_default();
+    takes.sort();
+    if takes.is_empty() {
+        takes.push(root);
+    }
+    let score = |params: &AnalysisParams| -> Vec<(String, RealScore)> {
+        takes
+            .iter()
+            .flat_map(|take| {
+                let name = take
+                    .file_name()
+                    .map_or_else(String::new, |name| name.to_string_lossy().into_owned());
+                match score_real_take(&DiskFolder(take.clone()), params) {
+                    Ok(scores) => scores
+                        .into_iter()
+                        .map(|score| (name.clone(), score))
+                        .collect::<Vec<_>>(),
+                    Err(error) => {
+                        eprintln!("error: {error}");
+                        std::process::exit(1);
+                    }
+                }
+            })
+            .collect()
+    };
+    let Some(spec) = sweep else {
+        println!("| take | object | off the table | unheld | in the air (analysis) | unheld | short holds inside longer |");
+        println!("|---|---|---|---|---|---|---|");
+        for (take, score) in score(params) {
+            println!(
+                "| {take} | {} | {:.1} s | {:.1} % | {:.1} s | {:.1} % | {} |",
+                score.object,
+                score.off_table_s,
+                100.0 * score.off_table_unheld(),
+                score.airborne_s,
+                100.0 * score.airborne_unheld(),
+                score.flickers.len()
+            );
+        }
+        return;
+    };
+    let Some((name, values)) = spec.split_once('=') else {
+        usage(spec)
+    };
+    println!("| {name} | off the table, unheld (worst take) | in the air, unheld (worst take) | short holds inside longer (all takes) |");
+    println!("|---|---|---|---|");
+    for value in values.split(',') {
+        let mut varied = *params;
+        if !value.parse::<f64>().is_ok_and(|value| varied.set(name, value)) {
+            usage(spec);
+        }
+        let scores = score(&varied);
+        let worst = |measure: fn(&RealScore) -> f64| {
+            scores
+                .iter()
+                .map(|(_, score)| measure(score))
+                .fold(0.0, f64::max)
+        };
+        println!(
+            "| {value} | {:.1} % | {:.1} % | {} |",
+            100.0 * worst(RealScore::off_table_unheld),
+            100.0 * worst(RealScore::airborne_unheld),
+            scores.iter().map(|(_, score)| score.flickers.len()).sum::<usize>()
+        );
+    }
 }
 
 fn usage(what: &str) -> ! {
