@@ -634,7 +634,9 @@ fn real_report(folder: &str, params: &AnalysisParams, sweep: Option<&str>) {
             .collect()
     };
     let Some(spec) = sweep else {
-        println!("| take | object | off the table | unheld | in the air (analysis) | unheld | short holds inside longer |");
+        println!(
+            "| take | object | off the table | unheld | in the air (analysis) | unheld | short holds inside longer |"
+        );
         println!("|---|---|---|---|---|---|---|");
         for (take, score) in score(params) {
             println!(
@@ -652,11 +654,16 @@ fn real_report(folder: &str, params: &AnalysisParams, sweep: Option<&str>) {
     let Some((name, values)) = spec.split_once('=') else {
         usage(spec)
     };
-    println!("| {name} | off the table, unheld (worst take) | in the air, unheld (worst take) | short holds inside longer (all takes) |");
+    println!(
+        "| {name} | off the table, unheld (worst take) | in the air, unheld (worst take) | short holds inside longer (all takes) |"
+    );
     println!("|---|---|---|---|");
     for value in values.split(',') {
         let mut varied = *params;
-        if !value.parse::<f64>().is_ok_and(|value| varied.set(name, value)) {
+        if !value
+            .parse::<f64>()
+            .is_ok_and(|value| varied.set(name, value))
+        {
             usage(spec);
         }
         let scores = score(&varied);
@@ -670,7 +677,10 @@ fn real_report(folder: &str, params: &AnalysisParams, sweep: Option<&str>) {
             "| {value} | {:.1} % | {:.1} % | {} |",
             100.0 * worst(RealScore::off_table_unheld),
             100.0 * worst(RealScore::airborne_unheld),
-            scores.iter().map(|(_, score)| score.flickers.len()).sum::<usize>()
+            scores
+                .iter()
+                .map(|(_, score)| score.flickers.len())
+                .sum::<usize>()
         );
     }
 }
