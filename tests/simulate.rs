@@ -520,11 +520,10 @@ fn hostile() -> (ValidPlan, World) {
             id: "F n".into(),
             root: PlanNode::Retry {
                 attempts: Some(2),
-                child: Box::new(PlanNode::Sequence(vec![leaf(
-                    "KeepGrasp",
-                    "crate",
-                    &[("arm", "arm_y"), ("object", "fn")],
-                )])),
+                child: Box::new(PlanNode::Sequence(vec![
+                    leaf("Grasp", "grip", &[("arm", "arm_y"), ("object", "fn")]),
+                    leaf("KeepGrasp", "crate", &[("arm", "arm_y"), ("object", "fn")]),
+                ])),
             },
         },
         PlanTree {
@@ -723,4 +722,67 @@ fn duet_simulate_prints_the_replica_and_fails_with_its_cause() {
         );
         assert_eq!(status == 0, errors.is_empty(), "{demo}: {stderr}");
     }
+}
+
+/// A carry together onto a surface no tracker sees (the co-transport scenarios with their
+/// target fixture dropped from the recording) is one coordinated carry of both arms to where
+/// the object was put, then both releases, not a one-arm put of a pan or a 60 cm box; and the
+/// plan replicates the demonstration.
+#[test]
+fn a_carry_together_onto_an_untracked_surface_is_put_down_by_both_arms() {
+    let scratch = common::scratch_folder("untracked-carry");
+    for (scenario, fixture) in [
+        ("pan_cotransport", "cooker"),
+        ("box_cotransport", "workstation"),
+    ] {
+        for (seed, mirror) in [("1", false), ("2", true)] {
+            let tracked = scratch.join(format!("{scenario}.csv"));
+            let tracked_text = tracked.to_string_lossy().into_owned();
+            let mut args = vec!["synth", scenario, "--seed", seed, "-o", &tracked_text];
+            if mirror {
+                args.push("--mirror");
+            }
+            let made = duet(&args);
+            assert_eq!(made.status, 0, "{}", made.stderr);
+            let untracked = scratch.join(format!("{scenario}_untracked.csv"));
+            let text = std::fs::read_to_string(&tracked).expect("written");
+            let kept: String = text
+                .lines()
+                .filter(|line| !line.contains(&format!(",{fixture},")))
+                .map(|line| format!("{line}\n"))
+                .collect();
+            assert!(kept.len() < text.len(), "{fixture} was in the recording");
+            std::fs::write(&untracked, kept).expect("write");
+            std::fs::copy(
+                scratch.join(format!("{scenario}.scene.toml")),
+                scratch.join(format!("{scenario}_untracked.scene.toml")),
+            )
+            .expect("manifest");
+            let untracked = untracked.to_string_lossy().into_owned();
+            let dsl = duet(&["compile", &untracked, "--emit", "dsl"]);
+            assert_eq!(dsl.status, 0, "{}", dsl.stderr);
+            let label = format!("{scenario} seed {seed} mirrored {mirror}");
+            assert_eq!(
+                dsl.stdout.matches("carry_to(").count(),
+                1,
+                "{label}: one carry of both arms:\n{}",
+                dsl.stdout
+            );
+            assert!(
+                !dsl.stdout.contains("put("),
+                "{label}: no one-arm put:\n{}",
+                dsl.stdout
+            );
+            let releases = dsl.stdout.matches("Release(").count();
+            assert_eq!(releases, 2, "{label}: both arms let go:\n{}", dsl.stdout);
+            let run = duet(&["simulate", &untracked]);
+            assert_eq!(run.status, 0, "{label}: {}{}", run.stdout, run.stderr);
+            assert!(
+                run.stdout.contains("replica succeeded"),
+                "{label}: {}",
+                run.stdout
+            );
+        }
+    }
+    let _ = std::fs::remove_dir_all(&scratch);
 }

@@ -131,6 +131,30 @@ fn carry_detects_the_target_then_moves_both_arms_on_one_path() {
 }
 
 #[test]
+fn carry_to_moves_both_arms_to_a_pose_of_the_fixed_frame() {
+    let got = expanded(call(
+        "carry_to",
+        &[
+            ("arm_a", lit("arm_x")),
+            ("arm_b", lit("arm_y")),
+            ("object", lit("box")),
+            ("pose", lit(RELATIVE)),
+        ],
+    ));
+    let want = PlanNode::Sequence(vec![leaf(
+        "ExecCoordinatedTrajectory",
+        &[
+            ("arm_a", lit("arm_x")),
+            ("arm_b", lit("arm_y")),
+            ("object", lit("box")),
+            ("target", lit(RELATIVE)),
+            ("relative", lit("0;0;0;0;0;0;1")),
+        ],
+    )]);
+    assert_eq!(got, named(want));
+}
+
+#[test]
 fn hold_until_keeps_the_grasp_in_a_retry_without_limit() {
     let got = expanded(call(
         "hold_until",
@@ -269,7 +293,7 @@ fn bad_calls_are_errors_naming_the_subtree() {
 #[test]
 fn the_prelude_defines_the_standard_subtrees_and_is_formatted() {
     let names: Vec<&str> = duet_dsl::Library::prelude().names().collect();
-    for standard in ["reach", "carry", "hold_until", "track"] {
+    for standard in ["reach", "carry", "carry_to", "hold_until", "track"] {
         assert!(names.contains(&standard), "{standard} in {names:?}");
     }
     let prelude = duet_stdlib::prelude::PRELUDE;

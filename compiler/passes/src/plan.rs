@@ -235,10 +235,13 @@ impl Lowering<'_> {
                 let mut nodes = Vec::new();
                 let (mut reaches, mut releases): (Vec<&Primitive>, Vec<&Primitive>) =
                     (Vec::new(), Vec::new());
+                let mut places: Vec<&Primitive> = Vec::new();
                 for primitive in primitives.iter().copied() {
                     match (primitive.action, primitive.target) {
                         (Action::Move, Some(_)) => {}
                         (Action::Release, _) => releases.push(primitive),
+                        // A put of the object both hold is both arms' carry to that pose.
+                        (Action::Place, _) => places.push(primitive),
                         _ => reaches.push(primitive),
                     }
                 }
@@ -272,6 +275,18 @@ impl Lowering<'_> {
                         ],
                     );
                     nodes.push(carry);
+                }
+                for place in places {
+                    let object = self.name(place.object);
+                    nodes.push(self.call(
+                        "carry_to",
+                        vec![
+                            ("arm_a", literal(arm_of(Side::Right).as_str())),
+                            ("arm_b", literal(arm_of(Side::Left).as_str())),
+                            ("object", literal(&object)),
+                            ("pose", literal(&pose_text(&place.pose))),
+                        ],
+                    ));
                 }
                 for primitive in releases {
                     let arm = primitive.arm.unwrap_or(arm_of(primitive.hand));

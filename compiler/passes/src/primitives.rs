@@ -516,15 +516,18 @@ fn mean_pose(
 /// A hand that carried an object and lets it go more than [`PLACE_DISTANCE_M`] from where it
 /// last rested (on something tracked, where the plan held it up, or where it was grasped) puts
 /// it down where it was let go (a tray set on the table, a bottle back from pouring): a
-/// `Place` at the object's pose in the fixed frame, in the unit before the release. Not when
-/// the other hand holds the object then (a handover, a carry together): it stays in that hand.
+/// `Place` at the object's pose in the fixed frame, in the unit before the release. When the
+/// other hand holds the object then, it stays in that hand (a handover) — unless the two
+/// carried it together: a synchronous unit before the first release puts it down with both
+/// arms (a `Place` in that unit, at the smoothed pose where it was put), and the later
+/// release of the other hand puts it nowhere again.
 fn places_on_untracked_surfaces(
     primitives: &[Primitive],
     coordination: &Coordination,
     scene: &SceneGraphs,
     sampled: &SampledRecording,
 ) -> Vec<Primitive> {
-    let mut out = Vec::new();
+    let mut out: Vec<Primitive> = Vec::new();
     let mut ordered: Vec<&Primitive> = primitives.iter().collect();
     ordered.sort_by_key(|primitive| (primitive.frame, primitive.unit, primitive.action));
     for (index, release) in ordered.iter().enumerate() {
@@ -549,6 +552,15 @@ fn places_on_untracked_surfaces(
                 && p.frame >= grasp.frame
                 && ((p.action == Action::Move && p.target.is_some()) || p.action == Action::Place)
         });
+        // Put down already by both arms, after this hand's grasp.
+        let carried_down = out.iter().any(|place| {
+            place.mode == Mode::Synchronous
+                && place.frame >= grasp.frame
+                && same_grasp(place.object, release.object, scene)
+        });
+        if carried_down {
+            continue;
+        }
         let held_by_other = coordination
             .units
             .get(release.unit - 1)
@@ -585,6 +597,33 @@ fn places_on_untracked_surfaces(
         let travelled = (let_go - origin.translation.vector).norm();
         // Where the plan held the object up itself, it always puts it back.
         let held_up = last_rest.is_some_and(|placed| placed.action == Action::Place);
+        let together = coordination
+            .units
+            .get(release.unit - 1)
+            .is_some_and(|unit| unit.mode == Mode::Synchronous);
+        if held_by_other && together && travelled >= PLACE_DISTANCE_M {
+            // Carried together onto a surface no tracker sees: both arms put it down where it
+            // was put (its mean pose once both hands let go), else where it was let go (the
+            // mean pose over the last tenth of a second held).
+            let unit = release.unit - 1;
+            let pose = free_stay(release.frame, release.object, scene, sampled)
+                .and_then(|stay| mean_pose(sampled, id, None, stay))
+                .or_else(|| mean_pose(sampled, id, None, last.saturating_sub(settle)..last + 1))
+                .unwrap_or(*end);
+            out.push(Primitive {
+                unit,
+                frame: last.max(coordination.units[unit].start),
+                mode: Mode::Synchronous,
+                action: Action::Place,
+                hand,
+                arm: None,
+                object: release.object,
+                target: None,
+                pose,
+                world: pose,
+            });
+            continue;
+        }
         if held_by_other || (travelled < PLACE_DISTANCE_M && !held_up) {
             continue;
         }
