@@ -597,10 +597,31 @@ fn places_on_untracked_surfaces(
         let travelled = (let_go - origin.translation.vector).norm();
         // Where the plan held the object up itself, it always puts it back.
         let held_up = last_rest.is_some_and(|placed| placed.action == Action::Place);
-        let together = coordination
-            .units
-            .get(release.unit - 1)
-            .is_some_and(|unit| unit.mode == Mode::Synchronous);
+        // Carried together and put down together: the unit before this release is a
+        // synchronous one that is no handover, and the other hand lets go too, soon and with
+        // the object where this one let go of it.
+        let other_lets_go = ordered[index + 1..]
+            .iter()
+            .find(|p| {
+                p.hand == hand.other()
+                    && p.action == Action::Release
+                    && same_grasp(p.object, release.object, scene)
+            })
+            .is_some_and(|other| {
+                let soon = other.frame - release.frame
+                    <= (PLACE_REST_S * sampled.clock.rate_hz).round() as usize;
+                let still_there = track
+                    .pose(other.frame.saturating_sub(1))
+                    .is_some_and(|pose| {
+                        (pose.translation.vector - let_go).norm() < PLACE_DISTANCE_M
+                    });
+                soon && still_there
+            });
+        let together = other_lets_go
+            && coordination
+                .units
+                .get(release.unit - 1)
+                .is_some_and(|unit| unit.mode == Mode::Synchronous && unit.handover_from.is_none());
         if held_by_other && together && travelled >= PLACE_DISTANCE_M {
             // Carried together onto a surface no tracker sees: both arms put it down where it
             // was put (its mean pose once both hands let go), else where it was let go (the
