@@ -786,3 +786,40 @@ fn a_carry_together_onto_an_untracked_surface_is_put_down_by_both_arms() {
     }
     let _ = std::fs::remove_dir_all(&scratch);
 }
+
+/// Takes cut mid-hold compile with a warning, and their plans replicate the demonstration: one
+/// that starts with a hand holding begins with a grasp of the object where it first appears;
+/// one that ends with a hand holding ends with that arm holding the object at its last pose.
+#[test]
+fn takes_cut_mid_hold_compile_with_a_warning_and_replicate() {
+    let scratch = common::scratch_folder("cut-takes");
+    for (scenario, warning) in [
+        ("cut_start", "already holds"),
+        (
+            "cut_end",
+            "the plan ends with its arm holding it at its last pose",
+        ),
+    ] {
+        for seed in ["1", "2"] {
+            let recording = scratch.join(format!("{scenario}_{seed}.csv"));
+            let recording = recording.to_string_lossy().into_owned();
+            let made = duet(&["synth", scenario, "--seed", seed, "-o", &recording]);
+            assert_eq!(made.status, 0, "{}", made.stderr);
+            let compiled = duet(&["compile", &recording]);
+            assert_eq!(compiled.status, 0, "{scenario} {seed}: {}", compiled.stderr);
+            assert!(
+                compiled.stderr.contains(warning),
+                "{scenario} {seed}: {}",
+                compiled.stderr
+            );
+            let run = duet(&["simulate", &recording]);
+            assert_eq!(
+                run.status, 0,
+                "{scenario} {seed}: {}{}",
+                run.stdout, run.stderr
+            );
+            assert!(run.stdout.contains("replica succeeded"), "{}", run.stdout);
+        }
+    }
+    let _ = std::fs::remove_dir_all(&scratch);
+}

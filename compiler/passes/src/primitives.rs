@@ -317,6 +317,7 @@ pub fn extract_primitives(
         scene,
         sampled,
     ));
+    primitives.extend(held_to_the_end(&primitives, coordination, scene, sampled));
     primitives.sort_by_key(|primitive| {
         (
             primitive.frame,
@@ -667,6 +668,72 @@ fn places_on_untracked_surfaces(
             target: None,
             pose: *end,
             world: *end,
+        });
+    }
+    out
+}
+
+/// A recording cut while a hand still holds an object: the plan ends with that arm holding it
+/// at its last pose (its mean over the last tenth of a second): a `Place` without a release
+/// in the last unit, one for both hands when they hold the same object there together.
+fn held_to_the_end(
+    primitives: &[Primitive],
+    coordination: &Coordination,
+    scene: &SceneGraphs,
+    sampled: &SampledRecording,
+) -> Vec<Primitive> {
+    let mut out: Vec<Primitive> = Vec::new();
+    let (Some(last_unit), Some(last_frame)) = (
+        coordination.units.len().checked_sub(1),
+        sampled.clock.frames.checked_sub(1),
+    ) else {
+        return out;
+    };
+    let unit = &coordination.units[last_unit];
+    for side in Side::BOTH {
+        let Some(held) = side_object(unit, side) else {
+            continue;
+        };
+        let mine = || primitives.iter().filter(move |p| p.hand == side);
+        let Some(grasp) = mine()
+            .filter(|p| p.action == Action::Grasp)
+            .max_by_key(|p| p.frame)
+        else {
+            continue;
+        };
+        if mine().any(|p| p.action == Action::Release && p.frame >= grasp.frame) {
+            continue;
+        }
+        let together = out
+            .iter()
+            .any(|place| place.mode == Mode::Synchronous && same_grasp(place.object, held, scene));
+        let Some(id) = object_at(held, scene) else {
+            continue;
+        };
+        if together {
+            continue;
+        }
+        let settle = ((0.1 * sampled.clock.rate_hz).round() as usize).max(1);
+        let Some(pose) = mean_pose(
+            sampled,
+            id,
+            None,
+            last_frame.saturating_sub(settle)..last_frame + 1,
+        )
+        .or_else(|| sampled.tracks[id.index()].pose(last_frame).copied()) else {
+            continue;
+        };
+        out.push(Primitive {
+            unit: last_unit,
+            frame: last_frame.max(unit.start),
+            mode: unit.mode,
+            action: Action::Place,
+            hand: side,
+            arm: None,
+            object: held,
+            target: None,
+            pose,
+            world: pose,
         });
     }
     out
