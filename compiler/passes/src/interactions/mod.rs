@@ -70,7 +70,9 @@ pub fn detect_interactions(sampled: &SampledRecording, params: &AnalysisParams) 
             assigned[side as usize] = vec![None; context.frames];
         }
     }
-    support::hold_in_the_air(&context, &mut assigned, &unities);
+    // Computed once: which objects are in the air, frame by frame ([`support::in_the_air`]).
+    let air = support::in_the_air(&context);
+    support::hold_in_the_air(&context, &air, &mut assigned, &unities);
     let mut interactions = Vec::new();
     for side in Side::BOTH {
         let Some(hand) = context.hand(side) else {
@@ -94,7 +96,7 @@ pub fn detect_interactions(sampled: &SampledRecording, params: &AnalysisParams) 
     }
     interactions.sort_by(|a, b| a.start.cmp(&b.start).then(a.kind.cmp(&b.kind)));
     let runs = SceneGraphs::build_runs(context.frames, &interactions);
-    let airborne = support::airborne(&context, &interactions, &unities);
+    let airborne = support::airborne(&context, &air, &interactions, &unities);
     SceneGraphs {
         rate_hz: context.rate,
         frames: context.frames,

@@ -187,10 +187,11 @@ fn offset(
 )]
 pub(super) fn hold_in_the_air(
     context: &Context,
+    air: &[Vec<bool>],
     assigned: &mut [Vec<Option<Node>>; 2],
     unities: &[Unity],
 ) {
-    for (&object, air) in context.objects.iter().zip(in_the_air(context)) {
+    for (&object, air) in context.objects.iter().zip(air) {
         let holds =
             |node: Option<Node>| node.is_some_and(|node| holds_object(node, object, unities));
         for (start, end) in runs_where(air.len(), |k| air[k], 1) {
@@ -290,11 +291,12 @@ pub(super) fn bridge_dropouts(
 /// unheld stretch shorter than `max_fall_s` that ends where the object comes to rest again.
 pub(super) fn airborne(
     context: &Context,
+    air: &[Vec<bool>],
     interactions: &[Interaction],
     unities: &[Unity],
 ) -> Vec<Airborne> {
     let mut out = Vec::new();
-    for (&object, air) in context.objects.iter().zip(in_the_air(context)) {
+    for (&object, air) in context.objects.iter().zip(air) {
         let mut held = vec![false; air.len()];
         for interaction in interactions {
             if let InteractionKind::HandObject { object: node, .. } = interaction.kind
