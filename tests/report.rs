@@ -90,6 +90,16 @@ fn every_demo_report_is_well_formed_complete_and_deterministic() {
             );
         }
         assert!(html.contains("truth: mode"), "{demo}: no truth bar");
+        // Every demo lifts something: its stretches in the air are shaded, and no hand loses
+        // a hold (a red band would be one).
+        assert!(
+            html.contains("class=\"band-air\""),
+            "{demo}: no stretch in the air"
+        );
+        assert!(
+            !html.contains("class=\"band-unheld\""),
+            "{demo}: an object in the air that no hand holds"
+        );
         assert!(
             !html.contains(" src=") && !html.contains("href=\"http"),
             "{demo}: the page loads something"

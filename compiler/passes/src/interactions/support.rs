@@ -12,7 +12,8 @@
 //!   object still on another object (centres within the rest geometry of `rest.rs`) is
 //!   supported too, so a cup on a tray is not in the air.
 //! - **In the air** ([`in_the_air`]): off every rest height by more than
-//!   `support_tolerance_m`, and not resting on another object.
+//!   `support_tolerance_m` (widened by the position's noise), and not resting on another
+//!   object.
 //! - **Holds in the air** ([`hold_in_the_air`]). An object in the air that no hand is
 //!   assigned is held by a free hand within `still_hold_distance_m`: the hand that last held
 //!   it, unless the other is nearer by more than `hold_switch_m`.
@@ -34,7 +35,7 @@ use nalgebra::Vector3;
 /// `support_tolerance_m` to another.
 pub(super) fn rest_heights(context: &Context, object: EntityId) -> Vec<f64> {
     let signal = context.signal(object);
-    let tolerance = context.params.support_tolerance_m;
+    let tolerance = support_tolerance(context, object);
     let still_runs = runs_where(
         signal.len(),
         |k| still(context, signal, k),
@@ -94,7 +95,6 @@ pub(super) fn rest_heights(context: &Context, object: EntityId) -> Vec<f64> {
 /// object supported so, within `object_object_distance_m` and not below it by more than
 /// `rest_below_m` (a part joined to another part that stands on a scale).
 pub(super) fn in_the_air(context: &Context) -> Vec<Vec<bool>> {
-    let tolerance = context.params.support_tolerance_m;
     let frames = context.frames;
     let positions: Vec<&[Option<Vector3<f64>>]> = context
         .objects
@@ -115,6 +115,7 @@ pub(super) fn in_the_air(context: &Context) -> Vec<Vec<bool>> {
         .zip(&positions)
         .map(|(&object, position)| {
             let levels = rest_heights(context, object);
+            let tolerance = support_tolerance(context, object);
             (0..frames)
                 .map(|k| {
                     position[k].is_some_and(|p| {
@@ -336,6 +337,14 @@ pub(super) fn airborne(
         }
     }
     out
+}
+
+/// How far from a rest height `object` still rests there: `support_tolerance_m`, widened by
+/// three times the noise left on its position after the running median (markerless heights
+/// jitter by centimetres).
+fn support_tolerance(context: &Context, object: EntityId) -> f64 {
+    context.params.support_tolerance_m
+        + 3.0 * context.filtered_noise(context.signal(object).noise_m)
 }
 
 /// Whether `node` is `object` or a unity with it.
