@@ -523,52 +523,44 @@ pub fn cut_hold_warnings(
 /// The hands that hold something in the first unit, right first, each with the end of the run
 /// of units in which it holds it (as `since`).
 pub fn held_from_start(coordination: &Coordination) -> Vec<StillHeld> {
-    let Some(first) = coordination.units.first() else {
-        return Vec::new();
-    };
-    [(Side::Right, first.right), (Side::Left, first.left)]
-        .into_iter()
-        .filter_map(|(side, held)| {
-            let object = held?;
-            let until = coordination
-                .units
-                .iter()
-                .take_while(|unit| match side {
-                    Side::Right => unit.right.is_some(),
-                    Side::Left => unit.left.is_some(),
-                })
-                .last()
-                .map_or(first.end, |unit| unit.end);
-            Some(StillHeld {
-                side,
-                object,
-                since: until,
-            })
-        })
-        .collect()
+    held_at_an_end(coordination, false)
 }
 
 /// The hands that still hold something in the last unit, right first, each with the start of
 /// the run of units in which it holds it.
 pub fn still_held(coordination: &Coordination) -> Vec<StillHeld> {
-    let Some(last) = coordination.units.last() else {
+    held_at_an_end(coordination, true)
+}
+
+/// The hands that hold something in the first unit (`at_end` false) or the last, right first,
+/// each with the other end of the run of units in which it holds it.
+fn held_at_an_end(coordination: &Coordination, at_end: bool) -> Vec<StillHeld> {
+    let units = &coordination.units;
+    let Some(edge) = (if at_end { units.last() } else { units.first() }) else {
         return Vec::new();
     };
-    [(Side::Right, last.right), (Side::Left, last.left)]
+    [(Side::Right, edge.right), (Side::Left, edge.left)]
         .into_iter()
         .filter_map(|(side, held)| {
             let object = held?;
-            let holds = |unit: &duet_ir::InteractionUnit| match side {
+            let holds = |unit: &&duet_ir::InteractionUnit| match side {
                 Side::Right => unit.right.is_some(),
                 Side::Left => unit.left.is_some(),
             };
-            let since = coordination
-                .units
-                .iter()
-                .rev()
-                .take_while(|unit| holds(unit))
-                .last()
-                .map_or(last.start, |unit| unit.start);
+            let since = if at_end {
+                units
+                    .iter()
+                    .rev()
+                    .take_while(holds)
+                    .last()
+                    .map_or(edge.start, |unit| unit.start)
+            } else {
+                units
+                    .iter()
+                    .take_while(holds)
+                    .last()
+                    .map_or(edge.end, |unit| unit.end)
+            };
             Some(StillHeld {
                 side,
                 object,

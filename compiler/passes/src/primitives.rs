@@ -630,7 +630,7 @@ fn places_on_untracked_surfaces(
             let unit = release.unit - 1;
             let pose = free_stay(release.frame, release.object, scene, sampled)
                 .and_then(|stay| mean_pose(sampled, id, None, stay))
-                .or_else(|| mean_pose(sampled, id, None, last.saturating_sub(settle)..last + 1))
+                .or_else(|| pose_held_at(sampled, id, last))
                 .unwrap_or(*end);
             out.push(Primitive {
                 unit,
@@ -673,6 +673,13 @@ fn places_on_untracked_surfaces(
     out
 }
 
+/// The object's pose as a hand held it at `frame`: its mean over the tenth of a second up to
+/// it (one markerless sample is off by centimetres).
+fn pose_held_at(sampled: &SampledRecording, object: EntityId, frame: usize) -> Option<Pose> {
+    let span = ((0.1 * sampled.clock.rate_hz).round() as usize).max(1);
+    mean_pose(sampled, object, None, frame.saturating_sub(span)..frame + 1)
+}
+
 /// A recording cut while a hand still holds an object: the plan ends with that arm holding it
 /// at its last pose (its mean over the last tenth of a second): a `Place` without a release
 /// in the last unit, one for both hands when they hold the same object there together.
@@ -713,14 +720,9 @@ fn held_to_the_end(
         if together {
             continue;
         }
-        let settle = ((0.1 * sampled.clock.rate_hz).round() as usize).max(1);
-        let Some(pose) = mean_pose(
-            sampled,
-            id,
-            None,
-            last_frame.saturating_sub(settle)..last_frame + 1,
-        )
-        .or_else(|| sampled.tracks[id.index()].pose(last_frame).copied()) else {
+        let Some(pose) = pose_held_at(sampled, id, last_frame)
+            .or_else(|| sampled.tracks[id.index()].pose(last_frame).copied())
+        else {
             continue;
         };
         out.push(Primitive {
