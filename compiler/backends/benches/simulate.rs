@@ -17,13 +17,8 @@ use duet_backends::simulate;
 use duet_stdlib::runtime::Config;
 
 fn interpreter(c: &mut Criterion) {
-    let params = duet_synth::Params {
-        scenario: "bench".into(),
-        bench: Some((140.0, 6)),
-        rate_hz: 60.0,
-        ..duet_synth::Params::default()
-    };
-    let demo = duet_synth::generate(&params).expect("the benchmark recording generates");
+    let demo = duet_synth::generate(&duet_synth::Params::bench(140.0, 6, 60.0))
+        .expect("the benchmark recording generates");
     let session = duet_driver::Session::new("bench");
     let sampled = session
         .condition(&demo.recording())

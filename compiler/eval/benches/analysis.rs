@@ -14,13 +14,8 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use duet_passes::{AnalysisParams, detect_interactions};
 
 fn analysis(c: &mut Criterion) {
-    let params = duet_synth::Params {
-        scenario: "bench".into(),
-        bench: Some((600.0, 20)),
-        rate_hz: 120.0,
-        ..duet_synth::Params::default()
-    };
-    let demo = duet_synth::generate(&params).expect("the benchmark recording generates");
+    let demo = duet_synth::generate(&duet_synth::Params::bench(600.0, 20, 120.0))
+        .expect("the benchmark recording generates");
     let session = duet_driver::Session::new("bench");
     let sampled = session
         .condition(&demo.recording())

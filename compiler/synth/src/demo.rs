@@ -60,6 +60,17 @@ impl Default for Params {
 }
 
 impl Params {
+    /// The benchmark recording (`duet synth bench`): `duration_s` of one-arm pick-and-places on
+    /// both sides among `objects` objects at `rate_hz`, mocap noise, seed 1.
+    pub fn bench(duration_s: f64, objects: usize, rate_hz: f64) -> Params {
+        Params {
+            scenario: "bench".into(),
+            rate_hz,
+            bench: Some((duration_s, objects)),
+            ..Params::default()
+        }
+    }
+
     /// The `duet synth` command line that makes this demonstration (without `-o`).
     pub fn command_line(&self) -> String {
         let mut line = format!(
