@@ -408,13 +408,7 @@ impl Session {
     /// The rule a demonstration's actions must keep to give a plan: some hand grasps
     /// something. (A recording cut mid-hold gives a plan that starts or ends holding, with a
     /// warning: [`cut_hold_warnings`].)
-    pub fn check_plannable(
-        &self,
-        coordination: &Coordination,
-        scene: &SceneGraphs,
-        sampled: &SampledRecording,
-    ) -> Result<(), Diagnostic> {
-        let _ = (scene, sampled);
+    pub fn check_plannable(&self, coordination: &Coordination) -> Result<(), Diagnostic> {
         if coordination.primitives.is_empty() {
             return Err(no_plan(&self.source));
         }
@@ -429,7 +423,7 @@ impl Session {
         scene: &SceneGraphs,
         sampled: &SampledRecording,
     ) -> Result<ValidPlan, Diagnostic> {
-        self.check_plannable(coordination, scene, sampled)?;
+        self.check_plannable(coordination)?;
         self.check(self.lower(coordination, scene, sampled))
     }
 
@@ -492,32 +486,43 @@ pub fn cut_hold_warnings(
             .clock
             .time(frame.min(sampled.clock.frames.saturating_sub(1)))
     };
-    let mut warnings: Vec<Diagnostic> = held_from_start(coordination)
-        .into_iter()
-        .map(|held| {
-            Diagnostic::warning(
-                Code::StartsHolding,
-                format!(
-                    "the {} hand already holds `{}` when the recording starts (until t = {:.2} s): the plan begins with a grasp of it where it first appears",
-                    held.side.as_str(),
-                    scene.node_name(held.object, sampled),
-                    time(held.since)
-                ),
-            )
-        })
-        .collect();
-    warnings.extend(still_held(coordination).into_iter().map(|held| {
+    // (code, what the hand does, the recording's end and the other end of the hold, the plan)
+    let warn = |code: Code, held: StillHeld, [holds, end, other_end, plan]: [&str; 4]| {
         Diagnostic::warning(
-            Code::EndsHolding,
+            code,
             format!(
-                "the {} hand still holds `{}` when the recording ends (since t = {:.2} s): the plan ends with its arm holding it at its last pose",
+                "the {} hand {holds} `{}` when the recording {end} ({other_end} t = {:.2} s): the plan {plan}",
                 held.side.as_str(),
                 scene.node_name(held.object, sampled),
                 time(held.since)
             ),
         )
-    }));
-    warnings
+    };
+    let starts = held_from_start(coordination).into_iter().map(|held| {
+        warn(
+            Code::StartsHolding,
+            held,
+            [
+                "already holds",
+                "starts",
+                "until",
+                "begins with a grasp of it where it first appears",
+            ],
+        )
+    });
+    let ends = still_held(coordination).into_iter().map(|held| {
+        warn(
+            Code::EndsHolding,
+            held,
+            [
+                "still holds",
+                "ends",
+                "since",
+                "ends with its arm holding it at its last pose",
+            ],
+        )
+    });
+    starts.chain(ends).collect()
 }
 
 /// The hands that hold something in the first unit, right first, each with the end of the run

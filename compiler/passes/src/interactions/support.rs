@@ -31,16 +31,13 @@ use super::signals::EntitySignals;
 use super::unity::members_of;
 use nalgebra::Vector3;
 
-/// The heights (z, m) at which `object` rests, lowest first, none closer than
+/// The heights (z, m) at which `object` rests (`still` saying, per frame, whether it is at
+/// rest), lowest first, none closer than
 /// `support_tolerance_m` to another.
-pub(super) fn rest_heights(context: &Context, object: EntityId) -> Vec<f64> {
+pub(super) fn rest_heights(context: &Context, object: EntityId, still: &[bool]) -> Vec<f64> {
     let signal = context.signal(object);
     let tolerance = support_tolerance(context, object);
-    let still_runs = runs_where(
-        signal.len(),
-        |k| still(context, signal, k),
-        context.timing.dwell,
-    );
+    let still_runs = runs_where(still.len(), |k| still[k], context.timing.dwell);
     let median_height = |frames: std::ops::Range<usize>| {
         let mut heights: Vec<f64> = frames
             .filter_map(|k| signal.position[k].map(|p| p.z))
@@ -113,8 +110,9 @@ pub(super) fn in_the_air(context: &Context) -> Vec<Vec<bool>> {
         .objects
         .iter()
         .zip(&positions)
-        .map(|(&object, position)| {
-            let levels = rest_heights(context, object);
+        .zip(&still_at)
+        .map(|((&object, position), still)| {
+            let levels = rest_heights(context, object, still);
             let tolerance = support_tolerance(context, object);
             (0..frames)
                 .map(|k| {
@@ -271,14 +269,16 @@ pub(super) fn bridge_dropouts(
             .unwrap_or(assigned.len());
         let returns = gap_end < assigned.len() && assigned[gap_end] == Some(node);
         let short = gap_end - end <= context.timing.max_dropout;
-        let object = members_of(node, unities).first().copied();
-        let stays_near = object.is_some_and(|object| {
-            (end..gap_end).all(|i| {
-                hand_distance(context, side, object, i)
-                    .is_none_or(|distance| distance <= context.params.still_hold_distance_m)
+        // Only a short gap back to the same node is looked at frame by frame.
+        let stays_near = || {
+            members_of(node, unities).first().is_some_and(|&object| {
+                (end..gap_end).all(|i| {
+                    hand_distance(context, side, object, i)
+                        .is_none_or(|distance| distance <= context.params.still_hold_distance_m)
+                })
             })
-        });
-        if returns && short && stays_near && gap_end > end {
+        };
+        if returns && short && gap_end > end && stays_near() {
             for slot in &mut assigned[end..gap_end] {
                 *slot = Some(node);
             }
