@@ -377,3 +377,113 @@ fn hand_distance(context: &Context, side: Side, object: EntityId, k: usize) -> O
     let object = context.signal(object).position[k]?;
     Some((object - hand).norm())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::interactions::fixtures::{Demo, at, between};
+    use crate::interactions::{AnalysisParams, detect_interactions};
+    use duet_ir::Role;
+
+    /// The cup's height: on the table (0.8 m) until 1 s, lifted to 1.1 m by 1.5 s, held there
+    /// until 4 s, back on the table by 4.5 s.
+    fn height(t: f64) -> f64 {
+        if t < 4.0 {
+            between(t, (1.0, at(0.0, 0.0, 0.8)), (1.5, at(0.0, 0.0, 1.1))).z
+        } else {
+            between(t, (4.0, at(0.0, 0.0, 1.1)), (4.5, at(0.0, 0.0, 0.8))).z
+        }
+    }
+
+    /// A right hand 18 cm above the cup lifts it, holds it still in the air while the fingers
+    /// shift it ±2.5 cm at 1 Hz (the grip is not rigid), puts it back and leaves upwards.
+    fn still_hold_with_wander() -> Demo {
+        let wander = |t: f64| {
+            if (1.5..4.0).contains(&t) {
+                at(0.025 * (std::f64::consts::TAU * (t - 1.5)).sin(), 0.0, 0.0)
+            } else {
+                at(0.0, 0.0, 0.0)
+            }
+        };
+        Demo::new(100.0, 6.0)
+            .body("hand", Role::RightHand, |t| {
+                let leave = if t > 4.6 { 0.5 * (t - 4.6) } else { 0.0 };
+                at(0.0, 0.0, height(t.min(4.5)) + 0.18 + leave)
+            })
+            .body("cup", Role::Object, move |t| {
+                at(0.0, 0.0, height(t)) + wander(t)
+            })
+    }
+
+    #[test]
+    fn an_object_off_its_rest_heights_is_in_the_air() {
+        let sampled = still_hold_with_wander().sampled();
+        let params = AnalysisParams::default();
+        let context = Context::new(&sampled, &params);
+        let air = &in_the_air(&context)[0];
+        assert!(!air[50], "on the table before the lift");
+        assert!(air[125], "halfway up");
+        assert!(air[300], "held still at 1.1 m, where it never rests alone");
+        assert!(!air[550], "back on the table");
+    }
+
+    #[test]
+    fn a_still_hold_with_the_object_wandering_in_the_hand_is_held_throughout() {
+        let demo = still_hold_with_wander();
+        let scene = detect_interactions(&demo.sampled(), &AnalysisParams::default());
+        let cup = demo.id("cup");
+        let stretches: Vec<&Airborne> = scene
+            .airborne
+            .iter()
+            .filter(|airborne| airborne.object == cup)
+            .collect();
+        assert!(!stretches.is_empty(), "the cup is lifted");
+        for stretch in &stretches {
+            assert!(stretch.unheld.is_empty(), "{:?}", stretch);
+            // The right hand holds it over the whole stretch.
+            assert!(
+                (stretch.start..stretch.end).all(|k| scene.interactions.iter().any(|i| matches!(
+                    i.kind,
+                    InteractionKind::HandObject {
+                        hand: Side::Right,
+                        ..
+                    }
+                ) && i
+                    .start
+                    <= k
+                    && k < i.end)),
+                "{:?}",
+                scene.interactions
+            );
+        }
+    }
+
+    #[test]
+    fn a_short_dropout_is_bridged_only_while_the_hand_stays_near() {
+        // The hand 10 cm from the cup throughout, or 60 cm away during frames 50..60.
+        let demo = |away: bool| {
+            Demo::new(100.0, 1.0)
+                .body("hand", Role::RightHand, move |t| {
+                    let gone = away && (0.5..0.6).contains(&t);
+                    at(if gone { 0.6 } else { 0.1 }, 0.0, 1.0)
+                })
+                .body("cup", Role::Object, |_| at(0.0, 0.0, 1.0))
+        };
+        let params = AnalysisParams::default();
+        for (away, bridged) in [(false, true), (true, false)] {
+            let built = demo(away);
+            let sampled = built.sampled();
+            let context = Context::new(&sampled, &params);
+            let cup = Some(Node::Object(built.id("cup")));
+            let mut assigned: Vec<Option<Node>> = (0..100)
+                .map(|k| if (50..60).contains(&k) { None } else { cup })
+                .collect();
+            bridge_dropouts(&context, Side::Right, &mut assigned, &[]);
+            assert_eq!(
+                assigned[50..60].iter().all(|slot| *slot == cup),
+                bridged,
+                "hand away: {away}"
+            );
+        }
+    }
+}
