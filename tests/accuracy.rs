@@ -5,6 +5,8 @@
 //!   markerless noise, ignoring ±0.25 s around truth transitions; every scenario of the
 //!   extended set (standard and learnt from real takes) × mirror × 30/60/120 Hz, two seeds.
 //! - Coordination: mode sequences ≥ 97 % / ≥ 95 %, frame-wise modes ≥ 99 % / ≥ 98 %.
+//! - Grasp and release times within 0.1 s / 0.2 s of the truth in ≥ 95 % of events, median
+//!   signed error within ±0.03 s.
 //! - Placements onto tracked objects found ≥ 95 %, and at most one spurious object–object
 //!   interaction per demonstration.
 //! - The tray and the two items on it are one unity while carried.
@@ -254,6 +256,45 @@ fn coordination_meets_its_bars() {
         found > 0 && agreed == found,
         "dominant and reference right in {agreed} of {found} sequential units"
     );
+}
+
+/// Grasp and release times, on the extended set: for every true grasp and release, the
+/// nearest predicted one of its kind, hand and object is within 0.1 s (mocap) or 0.2 s
+/// (markerless) in ≥ 95 % of events, and the median signed error of each kind is within
+/// ±0.03 s (grasps neither early at the approach nor releases late at the retreat).
+#[test]
+fn grasp_and_release_times_meet_their_bars() {
+    let params = AnalysisParams::default();
+    // (noise, kind) → the timings of the whole set.
+    let mut timings: Vec<((Noise, String), Vec<duet_synth::score::TimingMatch>)> = Vec::new();
+    for case in sweep_extended(&[1, 2]) {
+        let analysed = run_case(&case, &params).expect("generates");
+        for timing in duet_eval::score_event_timing(&analysed) {
+            let key = (case.noise, timing.kind.clone());
+            match timings.iter_mut().find(|(k, _)| *k == key) {
+                Some((_, list)) => list.push(timing),
+                None => timings.push((key, vec![timing])),
+            }
+        }
+    }
+    assert_eq!(timings.len(), 4, "grasps and releases at both noise levels");
+    for ((noise, kind), list) in &timings {
+        let tolerance = duet_synth::score::timing_tolerance(*noise);
+        let summary = duet_synth::score::TimingSummary::of(list, tolerance);
+        let label = format!("{} {kind}s", noise.as_str());
+        assert_eq!(
+            summary.found, summary.events,
+            "{label}: every event predicted"
+        );
+        assert!(
+            summary.within as f64 >= 0.95 * summary.events as f64,
+            "{label}: {} of {} within {tolerance} s",
+            summary.within,
+            summary.events
+        );
+        let median = summary.median_s.expect("events were found");
+        assert!(median.abs() <= 0.03, "{label}: median error {median:+.3} s");
+    }
 }
 
 /// Learned motion patterns (pour, stir, wipe): ≥ 95 % of the truth's found with the right

@@ -197,6 +197,14 @@ fn total_key(key: &str) -> &str {
 }
 
 /// The key of a case's total row: `all` for the standard set, `new` for the extended one.
+/// Where a row of a report goes: its scenarios first, then the standard set, the new
+/// situations and the extended set as a whole.
+fn set_rank(key: &str) -> Option<usize> {
+    ["all ", "new ", "extended "]
+        .iter()
+        .position(|set| key.starts_with(set))
+}
+
 fn set_of(case: &Case) -> &'static str {
     if is_extended(case.scenario) {
         "new"
@@ -353,6 +361,8 @@ fn coordination_report(
     params: &AnalysisParams,
     verbose: bool,
 ) {
+    // With the extended set, its figures as a whole too: the bars hold on it.
+    let whole = cases.iter().any(|case| is_extended(case.scenario));
     #[derive(Default, Clone, Copy)]
     struct Row {
         demos: usize,
@@ -390,10 +400,12 @@ fn coordination_report(
                 names(&score.truth_sequence)
             );
         }
-        for key in [
-            format!("{} {}", case.scenario, case.noise.as_str()),
-            format!("{} {}", set_of(case), case.noise.as_str()),
-        ] {
+        let keys = [
+            Some(format!("{} {}", case.scenario, case.noise.as_str())),
+            Some(format!("{} {}", set_of(case), case.noise.as_str())),
+            whole.then(|| format!("extended {}", case.noise.as_str())),
+        ];
+        for key in keys.into_iter().flatten() {
             let index = rows
                 .iter()
                 .position(|(name, _)| *name == key)
@@ -416,7 +428,7 @@ fn coordination_report(
             }
         }
     }
-    rows.sort_by_key(|(key, _)| key.starts_with("all ") || key.starts_with("new "));
+    rows.sort_by_key(|(key, _)| set_rank(key));
     println!(
         "| scenario | noise | mode sequence right | frame-wise mode | sequential units found | dominant/reference right | events: precision, recall |"
     );
@@ -445,6 +457,8 @@ fn coordination_report(
 /// (`new`) last.
 fn events_report(cases: &[Case], only: Option<&String>, params: &AnalysisParams, verbose: bool) {
     let mut rows: Vec<(String, f64, Vec<TimingMatch>)> = Vec::new();
+    // With the extended set, its figures as a whole too: the bars hold on it.
+    let whole = cases.iter().any(|case| is_extended(case.scenario));
     for case in cases {
         if only.is_some_and(|scenario| scenario != case.scenario) {
             continue;
@@ -470,17 +484,19 @@ fn events_report(cases: &[Case], only: Option<&String>, params: &AnalysisParams,
                 .collect();
             println!("{:<48} {}", case.label(), far.join("; "));
         }
-        for key in [
-            format!("{} {}", case.scenario, case.noise.as_str()),
-            format!("{} {}", set_of(case), case.noise.as_str()),
-        ] {
+        let keys = [
+            Some(format!("{} {}", case.scenario, case.noise.as_str())),
+            Some(format!("{} {}", set_of(case), case.noise.as_str())),
+            whole.then(|| format!("extended {}", case.noise.as_str())),
+        ];
+        for key in keys.into_iter().flatten() {
             match rows.iter_mut().find(|(name, _, _)| *name == key) {
                 Some((_, _, all)) => all.extend(matches.iter().cloned()),
                 None => rows.push((key, tolerance, matches.clone())),
             }
         }
     }
-    rows.sort_by_key(|(key, _, _)| key.starts_with("all ") || key.starts_with("new "));
+    rows.sort_by_key(|(key, _, _)| set_rank(key));
     println!(
         "| scenario | noise | grasps found | grasp median error | grasps within | releases found | release median error | releases within |"
     );

@@ -102,6 +102,8 @@ pub(super) struct Timing {
     pub confirm: usize,
     /// Longest stretch without data that an interaction survives.
     pub max_occlusion: usize,
+    /// The span either side of a grasp's ends over which its arrival and departure are fitted.
+    pub arrival_fit: usize,
     /// Inconsistent frames in a row after which an extent stops growing (at least two).
     pub leave: usize,
     /// How long a hand rests at an object to hold it, and an object rests in a hold.
@@ -132,6 +134,7 @@ impl Timing {
             median: frames(params.median_s),
             confirm: frames(params.confirm_s),
             max_occlusion: frames(params.max_occlusion_s),
+            arrival_fit: frames(params.arrival_fit_s),
             leave: frames(params.leave_s).max(2),
             dwell: frames(params.dwell_s),
             reach: frames(1.0),

@@ -23,6 +23,10 @@ duet_stdlib::declare_parameters! {
         pub hand_object_distance_m: f64 = 0.45, unit "m";
         /// How far the object may drift in the hand's frame while it is still held (m).
         pub hold_tolerance_m: f64 = 0.02, unit "m";
+        /// The span either side of a grasp's first and last frame over which its arrival and
+        /// departure are fitted (s): the last part of a reach, where it brakes into the grasp,
+        /// and the first of the hold.
+        pub arrival_fit_s: f64 = 0.3, unit "s";
         /// Longest stretch without data that a grasp survives (s).
         pub max_occlusion_s: f64 = 0.5, unit "s";
         /// How long the object must stay out of `hold_tolerance_m` before the grasp ends (s): a

@@ -11,7 +11,7 @@ use duet_ir::{EntityId, PairSeries, Side};
 
 use super::context::Context;
 use super::evidence::Coupling;
-use super::extent::grow_from_seed;
+use super::extent::{Settled, grow_from_seed, settle_ends};
 use super::runs::{runs_bridging, runs_where};
 use super::signals::{EntitySignals, relative_positions};
 
@@ -41,7 +41,7 @@ impl Candidate {
 /// evidence series of every pair that comes close enough to interact.
 pub(super) fn candidates(context: &Context) -> (Vec<Candidate>, Vec<PairSeries>) {
     let mut series = Vec::new();
-    let mut candidates = Vec::new();
+    let mut extents: Vec<Extent> = Vec::new();
     for side in Side::BOTH {
         let Some(hand) = context.hand(side) else {
             continue;
@@ -51,24 +51,99 @@ pub(super) fn candidates(context: &Context) -> (Vec<Candidate>, Vec<PairSeries>)
             else {
                 continue;
             };
-            for &(start, end) in &pair.intervals {
-                candidates.push(Candidate {
+            let pair_index = series.len();
+            for (&interval, &settled) in pair.intervals.iter().zip(&pair.settled) {
+                extents.push(Extent {
                     side,
                     object,
-                    start,
-                    end,
-                    peak_mi: pair.peak_mi(start, end),
+                    pair: pair_index,
+                    interval,
+                    settled,
                 });
             }
-            series.push(PairSeries {
-                hand: side,
-                object,
-                mi_bits: pair.mi,
-                distance_m: pair.distance,
-            });
+            series.push((pair.mi, pair.distance, side, object));
         }
     }
+    pool_simultaneous_ends(&mut extents, context.timing.leave);
+    let candidates = extents
+        .iter()
+        .map(|extent| {
+            let (start, end) = extent.settled.apply(extent.interval);
+            let mi = &series[extent.pair].0;
+            Candidate {
+                side: extent.side,
+                object: extent.object,
+                start,
+                end,
+                peak_mi: peak_mi(mi, start, end),
+            }
+        })
+        .collect();
+    let series = series
+        .into_iter()
+        .map(|(mi_bits, distance_m, hand, object)| PairSeries {
+            hand,
+            object,
+            mi_bits,
+            distance_m,
+        })
+        .collect();
     (candidates, series)
+}
+
+/// One pair's grasp interval with its fitted ends, before the hands' ends are pooled.
+struct Extent {
+    side: Side,
+    object: EntityId,
+    /// Index of the pair's evidence series.
+    pair: usize,
+    interval: (usize, usize),
+    settled: Settled,
+}
+
+/// Both hands holding one object whose extents begin (or end) within `leave` frames of each
+/// other arrive (or depart) together as far as the recording can tell: each fit alone is only
+/// as good as one hand's noisy relative position, and two independent fits a few frames apart
+/// would cut a moment of one-arm holding into a two-hand grasp or release. Both get the mean
+/// of the two fitted times, or the one fitted time where the recording shows only one hand
+/// come or go (the other left the range of interaction at once).
+fn pool_simultaneous_ends(extents: &mut [Extent], leave: usize) {
+    for a in 0..extents.len() {
+        for b in a + 1..extents.len() {
+            let (first, second) = (&extents[a], &extents[b]);
+            if first.side == second.side || first.object != second.object {
+                continue;
+            }
+            let near = |x: usize, y: usize| x.abs_diff(y) <= leave;
+            let starts = near(first.interval.0, second.interval.0);
+            let ends = near(first.interval.1, second.interval.1);
+            let mean = |x: Option<f64>, y: Option<f64>| match (x, y) {
+                (Some(x), Some(y)) => Some((x + y) / 2.0),
+                (one, other) => one.or(other),
+            };
+            let arrival = mean(first.settled.arrival, second.settled.arrival);
+            let departure = mean(first.settled.departure, second.settled.departure);
+            for index in [a, b] {
+                let settled = &mut extents[index].settled;
+                if starts && arrival.is_some() {
+                    settled.arrival = arrival;
+                }
+                if ends && departure.is_some() {
+                    settled.departure = departure;
+                }
+            }
+        }
+    }
+}
+
+/// The highest mutual information over `start..end` (0 when none is known).
+fn peak_mi(mi: &[f32], start: usize, end: usize) -> f64 {
+    mi[start..end]
+        .iter()
+        .copied()
+        .filter(|mi| mi.is_finite())
+        .fold(0.0f32, f32::max)
+        .into()
 }
 
 /// The candidates of one hand that are grasps of their own. A hold seen only as a dwell (no
@@ -101,19 +176,21 @@ pub(super) struct PairAnalysis {
     pub mi: Vec<f32>,
     /// Distance between the centres per frame (m); NaN where either is unobserved.
     pub distance: Vec<f32>,
-    /// The grasp intervals, sorted and disjoint.
+    /// The grasp intervals as the tolerance bounds them, sorted and disjoint.
     pub intervals: Vec<(usize, usize)>,
+    /// The fitted arrival and departure of each interval.
+    pub settled: Vec<Settled>,
 }
 
 impl PairAnalysis {
-    /// The highest mutual information over `start..end` (0 when none is known).
-    pub fn peak_mi(&self, start: usize, end: usize) -> f64 {
-        self.mi[start..end]
+    /// The grasps of this pair alone: each interval from its fitted arrival to its departure.
+    #[cfg(test)]
+    pub fn grasps(&self) -> Vec<(usize, usize)> {
+        self.intervals
             .iter()
-            .copied()
-            .filter(|mi| mi.is_finite())
-            .fold(0.0f32, f32::max)
-            .into()
+            .zip(&self.settled)
+            .map(|(&interval, settled)| settled.apply(interval))
+            .collect()
     }
 }
 
@@ -184,10 +261,24 @@ pub(super) fn analyse_pair(
             _ => intervals.push(grown),
         }
     }
+    // The hand's arrival and departure, once overlapping seeds have made one grasp.
+    let settled = intervals
+        .iter()
+        .map(|&interval| {
+            settle_ends(
+                &coupling.relative,
+                interval,
+                coupling.tolerance,
+                context.timing.arrival_fit,
+                context.rate,
+            )
+        })
+        .collect();
     Some(PairAnalysis {
         mi,
         distance,
         intervals,
+        settled,
     })
 }
 
@@ -240,7 +331,7 @@ mod tests {
         let params = AnalysisParams::default();
         let context = Context::new(&sampled, &params);
         analyse_pair(&context, &context.signals[0], &context.signals[1])
-            .map(|pair| pair.intervals)
+            .map(|pair| pair.grasps())
             .unwrap_or_default()
     }
 
@@ -368,5 +459,55 @@ mod tests {
             .collect();
         assert_eq!(kept, vec![put_down, later, moved]);
         assert!(grasps_of(&context, Side::Left, &all).is_empty());
+    }
+
+    fn extent(side: Side, object: u32, interval: (usize, usize), ends: [Option<f64>; 2]) -> Extent {
+        Extent {
+            side,
+            object: EntityId(object),
+            pair: 0,
+            interval,
+            settled: Settled {
+                arrival: ends[0],
+                departure: ends[1],
+            },
+        }
+    }
+
+    #[test]
+    fn two_hands_that_let_go_of_one_object_together_depart_at_one_time() {
+        let mut extents = [
+            extent(Side::Right, 2, (100, 400), [Some(104.0), Some(392.0)]),
+            extent(Side::Left, 2, (103, 398), [Some(106.0), None]),
+            // Another object, and the same hand on the same object later: not pooled.
+            extent(Side::Left, 3, (100, 400), [Some(110.0), Some(380.0)]),
+            extent(Side::Left, 2, (500, 600), [Some(505.0), Some(590.0)]),
+        ];
+        pool_simultaneous_ends(&mut extents, 9);
+        let ends: Vec<[Option<f64>; 2]> = extents
+            .iter()
+            .map(|e| [e.settled.arrival, e.settled.departure])
+            .collect();
+        assert_eq!(
+            ends,
+            [
+                [Some(105.0), Some(392.0)],
+                [Some(105.0), Some(392.0)],
+                [Some(110.0), Some(380.0)],
+                [Some(505.0), Some(590.0)],
+            ]
+        );
+    }
+
+    #[test]
+    fn hands_that_let_go_far_apart_keep_their_own_times() {
+        // A handover: the giver lets go a second after the receiver took it.
+        let mut extents = [
+            extent(Side::Right, 2, (100, 400), [Some(104.0), Some(392.0)]),
+            extent(Side::Left, 2, (340, 700), [Some(344.0), Some(690.0)]),
+        ];
+        pool_simultaneous_ends(&mut extents, 9);
+        assert_eq!(extents[0].settled.departure, Some(392.0));
+        assert_eq!(extents[1].settled.arrival, Some(344.0));
     }
 }
