@@ -158,6 +158,7 @@ mod tests {
             object: EntityId(object),
             start,
             end,
+            bounds: (start, end),
             peak_mi,
         }
     }

@@ -26,6 +26,10 @@ pub(super) struct Candidate {
     pub start: usize,
     /// One past the last frame.
     pub end: usize,
+    /// The interval as the hold tolerance bounds it, before its ends are fitted to the
+    /// hand's arrival and departure: it says how soon after a release the hand came to rest
+    /// at something else ([`grasps_of`]).
+    pub bounds: (usize, usize),
     /// The highest mutual information of the pair over the interval (bits).
     pub peak_mi: f64,
 }
@@ -75,6 +79,7 @@ pub(super) fn candidates(context: &Context) -> (Vec<Candidate>, Vec<PairSeries>)
                 object: extent.object,
                 start,
                 end,
+                bounds: extent.interval,
                 peak_mi: peak_mi(mi, start, end),
             }
         })
@@ -148,7 +153,8 @@ fn peak_mi(mi: &[f32], start: usize, end: usize) -> f64 {
 
 /// The candidates of one hand that are grasps of their own. A hold seen only as a dwell (no
 /// motion shared) that starts within a second after the hand let go of something it moved is
-/// the hand resting where it put that thing down, not a new grasp.
+/// the hand resting where it put that thing down, not a new grasp (both measured where the
+/// tolerance bounds them, as the second was chosen).
 pub(super) fn grasps_of<'c>(
     context: &Context,
     side: Side,
@@ -163,8 +169,8 @@ pub(super) fn grasps_of<'c>(
                     other.side == side
                         && other.object != candidate.object
                         && other.moved(context)
-                        && other.start < candidate.start
-                        && other.end + context.timing.reach >= candidate.start
+                        && other.bounds.0 < candidate.bounds.0
+                        && other.bounds.1 + context.timing.reach >= candidate.bounds.0
                 })
         })
         .collect()
@@ -443,6 +449,7 @@ mod tests {
             object: EntityId(object),
             start,
             end,
+            bounds: (start, end),
             peak_mi,
         };
         let put_down = candidate(1, 10, 100, 3.0);

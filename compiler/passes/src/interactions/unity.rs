@@ -262,6 +262,7 @@ mod tests {
             object: EntityId(object),
             start,
             end,
+            bounds: (start, end),
             peak_mi: 3.0,
         }
     }
