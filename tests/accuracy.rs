@@ -154,7 +154,7 @@ fn pan_grasp_with_gap(offset_s: f64, gap_s: f64) -> (Vec<(usize, usize)>, (f64, 
         index += 1;
         keep[index - 1]
     });
-    let sampled = condition(&recording, &ConditioningParams::default());
+    let sampled = condition(&recording, &ConditioningParams::default()).expect("one clock");
     let graphs = detect_interactions(&sampled, &AnalysisParams::default());
     let pan_node = Node::Object(duet_ir::EntityId(pan as u32));
     let grasps = graphs

@@ -106,6 +106,60 @@ fn inspect_every_test_input() {
     }
 }
 
+/// The hostile recordings (`tests/data/hostile/`: one-sample entities by the hundred, a stray
+/// timestamp 100 000 s on, a 1e300 s timestamp, samples 1000 s apart, subnormal steps,
+/// extreme coordinates, a 2 s gap) under `inspect`, `compile` and `simulate`, each within a
+/// 1 GiB address space: a located error with exit status 1 for the `bad_` ones, and never a
+/// panic, an internal error or an out-of-memory abort. Before the clock checks, the stray
+/// timestamp took 1.7 GB and the three-row file gave an internal error.
+#[test]
+fn hostile_recordings_get_located_errors_within_a_gigabyte() {
+    let inputs = recordings("tests/data/hostile");
+    assert!(
+        inputs.len() >= 10,
+        "the hostile corpus, found {}",
+        inputs.len()
+    );
+    let binary = env!("CARGO_BIN_EXE_duet");
+    for input in &inputs {
+        for command in ["inspect", "compile", "simulate"] {
+            let output = std::process::Command::new("sh")
+                .arg("-c")
+                .arg("ulimit -v 1048576 && exec \"$0\" \"$@\"")
+                .arg(binary)
+                .args([command, input.as_str()])
+                .args(if command == "compile" {
+                    &["-o", "/dev/null"][..]
+                } else {
+                    &[][..]
+                })
+                .current_dir(root())
+                .env_remove("RUST_BACKTRACE")
+                .output()
+                .expect("run duet under ulimit");
+            let stderr = String::from_utf8_lossy(&output.stderr);
+            let status = output.status.code();
+            assert!(
+                !stderr.contains("panicked")
+                    && !stderr.contains("internal error")
+                    && !stderr.contains("memory allocation"),
+                "duet {command} {input}: {stderr}"
+            );
+            assert!(
+                matches!(status, Some(0 | 1)),
+                "duet {command} {input} ended with {status:?}: {stderr}"
+            );
+            if input.contains("/bad_") {
+                assert_eq!(status, Some(1), "duet {command} {input} must refuse it");
+                assert!(
+                    stderr.starts_with(&format!("error: {input}")),
+                    "duet {command} {input}: the error names the file: {stderr}"
+                );
+            }
+        }
+    }
+}
+
 #[test]
 fn command_line_options_override_the_manifest() {
     let run = duet(&[

@@ -315,6 +315,7 @@ impl Session {
                 .options
                 .max_speed_m_per_s
                 .unwrap_or(set.max_speed_m_per_s),
+            max_entities: set.max_entities,
         };
         for (what, value) in [
             ("--rate", params.rate_hz),
@@ -339,7 +340,17 @@ impl Session {
     /// Puts every entity on one uniform clock.
     pub fn condition(&self, recording: &Recording) -> Result<SampledRecording, Diagnostic> {
         let params = self.conditioning_params(recording)?;
-        let sampled = duet_passes::condition(recording, &params);
+        let sampled = duet_passes::condition(recording, &params).map_err(|error| {
+            let place = match error.entity() {
+                Some((name, time)) => Place::Entity {
+                    name: name.to_owned(),
+                    time_s: Some(time),
+                },
+                None => Place::File,
+            };
+            Diagnostic::error(Code::Clock, &self.source, place, error.to_string())
+                .expected(error.expected())
+        })?;
         if let Err(error) = duet_ir::validate_sampled(&sampled) {
             return Err(self.internal(format!("conditioning produced invalid samples: {error}")));
         }

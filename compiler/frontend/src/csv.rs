@@ -95,7 +95,11 @@ pub fn read(
                     line,
                     column: "time".into(),
                 },
-                format!("time {time} is earlier than {last_time} on line {last_time_line}"),
+                format!(
+                    "time {} is earlier than {} on line {last_time_line}",
+                    duet_ir::readable(time),
+                    duet_ir::readable(last_time)
+                ),
             )
             .expected("rows in time order (rows of one instant may come in any order)"));
         }

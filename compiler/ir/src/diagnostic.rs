@@ -102,6 +102,10 @@ pub enum Code {
     DuplicateTimestamp,
     /// Samples dropped as impossible jumps, or a jump kept as a relocation.
     Jump,
+    /// An entity without samples for longer than `max_gap_s`.
+    Gap,
+    /// A recording that cannot be put on one clock: too many entities, or mostly empty time.
+    Clock,
     /// A pose that no arm reaches.
     Unreachable,
     /// A grasp that no swing brings within the joint limits.
@@ -160,6 +164,8 @@ impl Code {
             Code::HandNotFound => "hand-not-found",
             Code::DuplicateTimestamp => "duplicate-timestamp",
             Code::Jump => "jump",
+            Code::Gap => "gap",
+            Code::Clock => "clock",
             Code::Unreachable => "unreachable",
             Code::GraspOutsideLimits => "grasp-outside-limits",
             Code::ArmsTooClose => "arms-too-close",
@@ -300,7 +306,7 @@ impl fmt::Display for Diagnostic {
             Place::Entity { name, time_s } => {
                 write!(f, ": entity '{name}'")?;
                 if let Some(time) = time_s {
-                    write!(f, " at t = {time:.3} s")?;
+                    write!(f, " at t = {} s", readable_fixed(*time, 3))?;
                 }
             }
             Place::Key(key) => write!(f, ": {key}")?,
@@ -316,9 +322,74 @@ impl fmt::Display for Diagnostic {
 
 impl std::error::Error for Diagnostic {}
 
+/// A number for a message: as Rust prints it shortest (`0.5`, `100000`), but in scientific
+/// notation with four significant digits when it is huge or tiny (`1e300`, not 301 digits).
+pub fn readable(value: f64) -> String {
+    if is_extreme(value) {
+        scientific(value)
+    } else {
+        let fixed = format!("{value:.6}");
+        let trimmed = fixed.trim_end_matches('0').trim_end_matches('.');
+        if trimmed == "-0" {
+            "0".to_owned()
+        } else {
+            trimmed.to_owned()
+        }
+    }
+}
+
+/// A number for a message with `decimals` decimals (`1.250`), in scientific notation when it
+/// is huge or tiny, as [`readable`].
+pub fn readable_fixed(value: f64, decimals: usize) -> String {
+    if is_extreme(value) {
+        scientific(value)
+    } else {
+        format!("{value:.decimals$}")
+    }
+}
+
+fn is_extreme(value: f64) -> bool {
+    value.is_finite() && value != 0.0 && !(1e-4..1e9).contains(&value.abs())
+}
+
+fn scientific(value: f64) -> String {
+    let text = format!("{value:.3e}");
+    match text.split_once('e') {
+        Some((mantissa, exponent)) => {
+            let mantissa = mantissa.trim_end_matches('0').trim_end_matches('.');
+            format!("{mantissa}e{exponent}")
+        }
+        None => text,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn numbers_in_messages_stay_short() {
+        assert_eq!(readable(0.5), "0.5");
+        assert_eq!(readable(100000.0), "100000");
+        assert_eq!(readable(1e300), "1e300");
+        assert_eq!(readable(-2.5e-9), "-2.5e-9");
+        assert_eq!(readable(1.0 / 3.0), "0.333333");
+        assert_eq!(readable_fixed(12.3456, 3), "12.346");
+        assert_eq!(readable_fixed(f64::MAX, 3), "1.798e308");
+        let far = Diagnostic::error(
+            Code::Clock,
+            "t.csv",
+            Place::Entity {
+                name: "cup".into(),
+                time_s: Some(1e300),
+            },
+            "no sample",
+        );
+        assert_eq!(
+            far.to_string(),
+            "t.csv: entity 'cup' at t = 1e300 s: no sample"
+        );
+    }
 
     #[test]
     fn a_warning_renders_as_its_message_and_keeps_its_code() {

@@ -29,7 +29,7 @@ pub mod validate;
 pub use coordination::{
     Action, Arm, Coordination, InteractionUnit, Mode, Pattern, Primitive, Robots,
 };
-pub use diagnostic::{Code, Diagnostic, Place, Severity};
+pub use diagnostic::{Code, Diagnostic, Place, Severity, readable, readable_fixed};
 pub use names::unity_name;
 pub use plan::{Plan, PlanNode, PlanTree, PortValue, leaf_name, parse_pose_text, pose_text};
 pub use recording::{
