@@ -5,7 +5,7 @@
 //!                       ▲                    └──plan_with_calls()──▶ Plan (calls kept)
 //!                       └──format (comments kept)
 //! Plan ──print──▶ source          BehaviorTree.CPP XML ──import_xml──▶ Plan
-//! Plan with calls ──expand──▶ Plan
+//! Plan with calls ──expand──▶ Plan ──fold──▶ Plan with calls
 //! ```
 //!
 //! - [`parse`]: text to a typed syntax tree ([`ast`]) with byte spans, or a syntax error.
@@ -20,12 +20,16 @@
 //! - [`format`]: a source in the canonical layout, comments kept; a fixpoint.
 //! - [`import_xml`]: BehaviorTree.CPP v4 XML (as Duet emits it, or edited in Groot2) to a
 //!   plan.
+//! - [`fold`]: an expanded plan (imported XML) with every standard shape, and every shape of
+//!   a user [`library`], back as its call, where re-expanding the call gives the same nodes;
+//!   printed, it reads as the program it came from.
 //!
 //! **Architecture invariant:** this crate does no IO. Imports are read through the caller's
 //! [`Loader`]; `grammar/clippy.toml` forbids file and console access.
 
 pub mod ast;
 mod check;
+mod fold;
 mod format;
 mod lower;
 mod parse;
@@ -36,8 +40,9 @@ mod types;
 mod xml;
 
 pub use check::{Checked, check, lower};
+pub use fold::fold;
 pub use lower::{ExpandError, Library};
-pub use print::{print, print_with, to_ast};
+pub use print::{print, print_program, print_with, to_ast, tree_names};
 pub use report::{FileId, Loaded, Loader, NoImports, Report};
 pub use types::ParamType;
 pub use xml::{XmlError, import_xml};
@@ -59,6 +64,21 @@ pub fn parse(name: &str, text: &str) -> Result<ast::File, Report> {
 pub fn format(name: &str, text: &str) -> Result<String, Report> {
     let file = parse(name, text)?;
     Ok(format::format_file(&file, text))
+}
+
+/// The prelude and the definitions of the files `imports` (paths as `import "…"` writes
+/// them, read through `loader` as imports of a file named `importer`, with their own
+/// imports): what [`fold`] folds and [`print_with`] prints calls of.
+pub fn library(
+    importer: &str,
+    imports: &[String],
+    loader: &mut dyn Loader,
+) -> Result<Library, Report> {
+    let text: String = imports
+        .iter()
+        .map(|path| format!("import {}\n", parse::quote(path)))
+        .collect();
+    check::lower(importer, &text, loader).map(|checked| checked.library)
 }
 
 /// Replaces every call of a prelude subtree by its definition, then names the leaves.

@@ -103,6 +103,20 @@ impl Library {
     }
 }
 
+impl Library {
+    /// Expands the calls of one node as [`Library::expand`] does in a plan whose trees are
+    /// `trees`, its leaves left unnamed (for `fold`, which names them where they stand).
+    pub(crate) fn expand_node(
+        &self,
+        node: PlanNode,
+        trees: &BTreeSet<String>,
+    ) -> Result<PlanNode, ExpandError> {
+        let mut lowerer = Lowerer::new(self, trees.clone(), None, true);
+        lowerer.quiet = true;
+        lowerer.expand_ir(node, &mut Vec::new())
+    }
+}
+
 /// An arm's block: nodes in it without an `arm` get this one.
 #[derive(Debug, Clone)]
 pub(crate) struct Scope {

@@ -17,8 +17,8 @@ use duet_ir::{Plan, PlanNode, PortValue, leaf_name};
 use duet_stdlib::catalog::{self, NodeId, PortType, port};
 
 use crate::ast::{
-    Arg, ArmBlock, Block, Body, Call, File, Ident, Item, Node, NodeKind, Number, Objects, Role,
-    RoleBlock, Span, Tree, Value, ValueKind, Word,
+    Arg, ArmBlock, Block, Body, Call, File, Ident, Import, Item, Node, NodeKind, Number, Objects,
+    Role, RoleBlock, Span, Tree, Value, ValueKind, Word,
 };
 use crate::lower::Library;
 use crate::types::ParamType;
@@ -71,6 +71,83 @@ pub fn print_with(plan: &Plan, library: &Library) -> String {
     crate::format::format_file(&to_ast(plan, library), "")
 }
 
+/// The plan as a program that first imports `imports` (paths as `import "…"` writes them):
+/// how a plan whose calls use a user library's definitions prints, so that it checks.
+pub fn print_program(plan: &Plan, library: &Library, imports: &[String]) -> String {
+    let mut file = to_ast(plan, library);
+    let imports = imports.iter().map(|path| {
+        Item::Import(Import {
+            path: Word {
+                text: path.clone(),
+                quoted: true,
+                span: Span::default(),
+            },
+            span: Span::default(),
+        })
+    });
+    file.items.splice(0..0, imports);
+    crate::format::format_file(&file, "")
+}
+
+/// Whether `text` can name a tree of the program: an identifier.
+fn is_tree_name(text: &str) -> bool {
+    let mut chars = text.chars();
+    chars
+        .next()
+        .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+}
+
+/// The name each tree of `plan` prints with, in plan order: its ID, unless that cannot name a
+/// tree of a program (not an identifier, like `Unit 1` from Groot2, or the name of a catalog
+/// node or of a definition of `library`). Then every character but ASCII letters, digits and
+/// `_` becomes `_` (a leading digit gets a `_` before it) and `_2`, `_3`, … is added until
+/// the name is no other tree's, node's or definition's: the same plan always gets the same
+/// names, no two trees one name, and every `run` of the tree the new one.
+pub fn tree_names(plan: &Plan, library: &Library) -> Vec<(String, String)> {
+    let taken_by_others = |name: &str| {
+        catalog::node(name).is_some() || library.names().any(|defined| defined == name)
+    };
+    let keeps = |id: &str| is_tree_name(id) && !taken_by_others(id);
+    let mut taken: std::collections::BTreeSet<String> = plan
+        .trees
+        .iter()
+        .filter(|tree| keeps(&tree.id))
+        .map(|tree| tree.id.clone())
+        .collect();
+    plan.trees
+        .iter()
+        .map(|tree| {
+            if keeps(&tree.id) {
+                return (tree.id.clone(), tree.id.clone());
+            }
+            let base = tree_name_of(&tree.id);
+            let mut name = base.clone();
+            let mut n = 2;
+            while taken.contains(&name) || taken_by_others(&name) {
+                name = format!("{base}_{n}");
+                n += 1;
+            }
+            taken.insert(name.clone());
+            (tree.id.clone(), name)
+        })
+        .collect()
+}
+
+/// `id` made an identifier: other characters become `_`, a leading digit (or nothing) gets a
+/// `_` before it.
+fn tree_name_of(id: &str) -> String {
+    let safe: String = id
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
+        .collect();
+    if safe.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_') {
+        safe
+    } else {
+        format!("_{safe}")
+    }
+}
+
 /// The syntax tree [`print`] lays out.
 pub fn to_ast(plan: &Plan, library: &Library) -> File {
     let mut printer = ToAst {
@@ -78,13 +155,15 @@ pub fn to_ast(plan: &Plan, library: &Library) -> File {
         has_calls: has_calls(plan),
         leaves: 0,
         objects: Vec::new(),
+        tree_names: tree_names(plan, library),
     };
     let trees: Vec<Item> = plan
         .trees
         .iter()
         .map(|tree| {
+            let name = printer.tree_name(&tree.id);
             Item::Tree(Tree {
-                name: ident(&tree.id),
+                name: ident(&name),
                 params: None,
                 body: printer.tree_body(&tree.id, &tree.root),
                 span: Span::default(),
@@ -169,9 +248,20 @@ struct ToAst<'l> {
     leaves: usize,
     /// Objects named, in order of first appearance.
     objects: Vec<String>,
+    /// Each tree's ID and the name it prints with ([`tree_names`]).
+    tree_names: Vec<(String, String)>,
 }
 
 impl ToAst<'_> {
+    /// The name tree `id` prints with (a tree the plan does not define: `id` made an
+    /// identifier, so the checker can say that it is unknown).
+    fn tree_name(&self, id: &str) -> String {
+        self.tree_names
+            .iter()
+            .find(|(tree, _)| tree == id)
+            .map_or_else(|| tree_name_of(id), |(_, name)| name.clone())
+    }
+
     /// The types of a node's arguments: the catalog's ports, a definition's parameters.
     fn arg_type(&self, node: &PlanNode, name: &str) -> Option<ParamType> {
         match node {
@@ -430,7 +520,7 @@ impl ToAst<'_> {
                     body: self.decorated(child, scope),
                 })
             }
-            PlanNode::SubTree(id) => node(NodeKind::Run(ident(id))),
+            PlanNode::SubTree(id) => node(NodeKind::Run(ident(&self.tree_name(id)))),
             PlanNode::Call { tree, args } => {
                 let args = self.args(plan_node, args, scope);
                 node(NodeKind::Call(Call {

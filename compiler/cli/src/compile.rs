@@ -40,14 +40,34 @@ pub enum Emit {
     Dsl,
 }
 
+/// `--import` is for the DSL printed from a plan file only: anywhere else it would change
+/// nothing, which is an error rather than silence.
+pub fn imports_allowed(
+    args: &RecordingArgs,
+    emit: Emit,
+    imports: &[String],
+) -> Result<(), ReadError> {
+    if imports.is_empty() || (emit == Emit::Dsl && PlanFile::of(&args.path).is_some()) {
+        return Ok(());
+    }
+    Err(ReadError::new(
+        args.path.display().to_string(),
+        Place::File,
+        "--import names a library whose shapes fold back into calls, which only the DSL printed from a plan file has",
+    )
+    .expected("--emit dsl with a plan file (.xml or .duet)"))
+}
+
 /// Runs `duet compile`.
 pub fn run(
     args: &RecordingArgs,
     emit: Emit,
     output: Option<&std::path::Path>,
+    imports: &[String],
 ) -> Result<(), ReadError> {
+    imports_allowed(args, emit, imports)?;
     if let Some(kind) = PlanFile::of(&args.path) {
-        return compile_plan_file(&args.path, kind, emit, output);
+        return compile_plan_file(&args.path, kind, emit, output, imports);
     }
     let mut progress = Stages::new(4);
     let loaded = load(args)?;
@@ -129,19 +149,21 @@ pub fn write_output(output: Option<&std::path::Path>, text: &str) -> Result<(), 
 }
 
 /// `duet compile PLAN.duet|PLAN.xml`: the plan checked against the catalog, written as a
-/// behaviour tree (`--emit bt`) or a DSL program (`--emit dsl`). The other outputs need a
-/// demonstration.
+/// behaviour tree (`--emit bt`) or a DSL program (`--emit dsl`: the shapes of the prelude and
+/// of the `--import` libraries, and of a program's own imports, folded back into calls). The
+/// other outputs need a demonstration.
 fn compile_plan_file(
     path: &std::path::Path,
     kind: PlanFile,
     emit: Emit,
     output: Option<&std::path::Path>,
+    imports: &[String],
 ) -> Result<(), ReadError> {
     let source = path.display().to_string();
     let plan = read_plan_file(path, kind)?;
     let text = match emit {
         Emit::Bt => duet_backends::btcpp::emit(&plan),
-        Emit::Dsl => duet_dsl::print(plan.plan()),
+        Emit::Dsl => program_of(path, kind, plan.plan(), imports)?,
         Emit::Scene | Emit::Timeline | Emit::Dot | Emit::Rust => {
             return Err(ReadError::new(
                 &source,
@@ -162,6 +184,79 @@ fn compile_plan_file(
         ))
     );
     Ok(())
+}
+
+/// The DSL program of a plan read from a file: folded with the prelude, the program's own
+/// imports (a `.duet` file's, printed as it writes them) and the `--import` libraries (read
+/// relative to the current folder, printed as given). A tree whose ID cannot name a tree of a
+/// program prints under another name, with a warning.
+fn program_of(
+    path: &std::path::Path,
+    kind: PlanFile,
+    plan: &duet_ir::Plan,
+    imports: &[String],
+) -> Result<String, ReadError> {
+    let source = path.display().to_string();
+    let own = match kind {
+        PlanFile::Dsl => own_imports(path)?,
+        PlanFile::Xml => Vec::new(),
+    };
+    let loaded: Vec<String> = own
+        .iter()
+        .map(|import| crate::check::resolve(import, &source).display().to_string())
+        .chain(imports.iter().cloned())
+        .collect();
+    let library =
+        duet_dsl::library("", &loaded, &mut crate::check::load_import).map_err(|report| {
+            ReadError::error(
+                duet_ir::Code::PlanFile,
+                &source,
+                Place::File,
+                format!(
+                    "the libraries to fold with do not check:\n{}",
+                    report.render().trim_end()
+                ),
+            )
+        })?;
+    let folded = duet_dsl::fold(plan.clone(), &library);
+    for (id, name) in duet_dsl::tree_names(&folded, &library) {
+        if id != name {
+            eprintln!(
+                "warning: {source}: tree {id:?} is printed as `{name}` (a tree of a program is named by an identifier that names nothing else)"
+            );
+        }
+    }
+    let printed: Vec<String> = own.into_iter().chain(imports.iter().cloned()).collect();
+    Ok(duet_dsl::print_program(&folded, &library, &printed))
+}
+
+/// The paths a program's file imports, as it writes them.
+fn own_imports(path: &std::path::Path) -> Result<Vec<String>, ReadError> {
+    let source = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|error| {
+        ReadError::error(
+            duet_ir::Code::Io,
+            &source,
+            Place::File,
+            format!("cannot read: {error}"),
+        )
+    })?;
+    let file = duet_dsl::parse(&source, &text).map_err(|report| {
+        ReadError::error(
+            duet_ir::Code::Syntax,
+            &source,
+            Place::File,
+            report.render().trim_end().to_owned(),
+        )
+    })?;
+    Ok(file
+        .items
+        .iter()
+        .filter_map(|item| match item {
+            duet_dsl::ast::Item::Import(import) => Some(import.path.text.clone()),
+            duet_dsl::ast::Item::Objects(_) | duet_dsl::ast::Item::Tree(_) => None,
+        })
+        .collect())
 }
 
 #[derive(Serialize)]

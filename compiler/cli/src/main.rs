@@ -57,6 +57,11 @@ enum Command {
         /// `--emit rust` of a plan file: the demonstration whose world the project starts in.
         #[arg(long, value_name = "RECORDING")]
         demo: Option<std::path::PathBuf>,
+        /// `--emit dsl` of a plan file: a library of subtree definitions whose shapes fold
+        /// back into calls, as the prelude's do (repeatable; read relative to the current
+        /// folder, imported by the printed program as written).
+        #[arg(long = "import", value_name = "FILE.duet")]
+        imports: Vec<String>,
     },
     /// Compile a demonstration and run its plan on two simulated Pandas: per object the final
     /// pose against the demonstration's, the robots' time against the human's, any safety
@@ -168,18 +173,22 @@ fn main() -> ExitCode {
             output,
             stdlib,
             demo,
-        } => emit_rust::emit_rust(
-            recording,
-            output.as_deref(),
-            stdlib.as_deref(),
-            demo.as_deref(),
-        ),
+            imports,
+        } => compile::imports_allowed(recording, compile::Emit::Rust, imports).and_then(|()| {
+            emit_rust::emit_rust(
+                recording,
+                output.as_deref(),
+                stdlib.as_deref(),
+                demo.as_deref(),
+            )
+        }),
         Command::Compile {
             recording,
             emit,
             output,
+            imports,
             ..
-        } => compile::run(recording, *emit, output.as_deref()),
+        } => compile::run(recording, *emit, output.as_deref(), imports),
         Command::Simulate { recording, demo } => simulate::run(recording, demo.as_deref()),
         Command::Report { recording, output } => report::run(recording, output.as_deref()),
         Command::Check(args) => return check::run(args),

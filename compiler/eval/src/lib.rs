@@ -8,6 +8,7 @@
 
 pub mod real;
 pub mod replica;
+pub mod roundtrip;
 
 use duet_driver::Session;
 use duet_ir::timeline::TimelineUnit;

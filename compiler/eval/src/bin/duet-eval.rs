@@ -8,7 +8,10 @@
 //! cargo run --release -p duet-eval -- --replicas [--seeds N] [--rates …] [--scenario NAME]
 //!                                     [--set-plan NAME=VALUE]…
 //! cargo run --release -p duet-eval -- --events [--seeds N] [--extended] [--scenario NAME] [--verbose]
+//! cargo run --release -p duet-eval -- --roundtrip [--seeds N] [--rates …] [--extended] [--scenario NAME]
 //! ```
+//! `--roundtrip` counts the printed programs that come back byte-identical through
+//! BehaviorTree.CPP XML (`duet_eval::roundtrip`) and lists the others.
 //! `--events` prints the timing of grasps and releases against the truth: per scenario and
 //! noise, the median signed error (predicted − true) and the fraction within 0.1 s (mocap) or
 //! 0.2 s (markerless). `--extended` adds the situations of the real takes
@@ -92,6 +95,11 @@ fn main() {
             }
         }
         replicas_report(&sweep(&seed_list), only, &plan_params);
+        return;
+    }
+
+    if args.iter().any(|arg| arg == "--roundtrip") {
+        roundtrip_report(&sweep(&seed_list), only);
         return;
     }
 
@@ -682,6 +690,22 @@ fn real_report(folder: &str, params: &AnalysisParams, sweep: Option<&str>) {
                 .map(|(_, score)| score.flickers.len())
                 .sum::<usize>()
         );
+    }
+}
+
+fn roundtrip_report(cases: &[Case], only: Option<&String>) {
+    let cases: Vec<Case> = cases
+        .iter()
+        .filter(|case| only.is_none_or(|name| case.scenario == name.as_str()))
+        .cloned()
+        .collect();
+    let trips = duet_eval::roundtrip::round_trip_table(&cases);
+    println!(
+        "DSL → XML → DSL: {} of {} printed programs byte-identical ({} cases without a plan)",
+        trips.identical, trips.programs, trips.skipped
+    );
+    for failure in &trips.failures {
+        println!("- {failure}");
     }
 }
 
