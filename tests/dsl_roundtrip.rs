@@ -125,3 +125,35 @@ fn every_example_program_comes_back_byte_identical() {
         trips.failures.join("\n")
     );
 }
+
+/// Every handover of the sweep prints as a `handover` block, whichever of its forms plan
+/// lowering gave it (the giver's `KeepGrasp` first or last, or none: the giver just holds
+/// until the next unit lets go), and no other unit does.
+#[test]
+fn every_handover_of_the_synthetic_sweep_prints_as_a_handover_block() {
+    let params = duet_passes::AnalysisParams::default();
+    let (mut handovers, mut printed) = (0, 0);
+    let mut wrong = Vec::new();
+    for case in &duet_eval::sweep_extended_at(&[1], &[60.0]) {
+        let analysed = duet_eval::run_case(case, &params).expect("the case runs");
+        let session = duet_eval::session_of(case, &params);
+        let actions = session.actions(&analysed.sampled, &analysed.graphs);
+        let plan = session.lower(&actions.coordination, &analysed.graphs, &analysed.sampled);
+        let text = duet_dsl::print(&plan);
+        for (index, unit) in actions.coordination.units.iter().enumerate() {
+            let header = format!("tree Unit{index}_{} = ", unit.mode.as_str());
+            let Some(line) = text.lines().find(|line| line.starts_with(&header)) else {
+                continue;
+            };
+            let is_handover = line[header.len()..].starts_with("handover ");
+            handovers += usize::from(unit.handover_from.is_some());
+            printed += usize::from(is_handover);
+            if is_handover != unit.handover_from.is_some() {
+                wrong.push(format!("{} unit {index}: {line}", case.label()));
+            }
+        }
+    }
+    eprintln!("handovers: {printed} printed as handover blocks, {handovers} in the sweep");
+    assert!(handovers >= 8, "the sweep has handovers: {handovers}");
+    assert!(wrong.is_empty(), "{}", wrong.join("\n"));
+}

@@ -120,6 +120,8 @@ pub struct Tree {
     pub name: Ident,
     /// Its parameters, if it is a definition (`tree reach(…)`; `Some(vec![])` for `tree f()`).
     pub params: Option<Vec<Param>>,
+    /// `as "Unit 1"`: its ID in the plan (and the XML) when that is not its name.
+    pub id: Option<Word>,
     /// Its body.
     pub body: Body,
     /// The whole item.

@@ -193,6 +193,18 @@ pub(crate) fn check_with_prelude(
                 continue;
             }
             defined.insert(name.text.clone(), (source.file, name.span));
+            if let (Some(_), Some(id)) = (&tree.params, &tree.id) {
+                report.push(error(
+                    source.file,
+                    id.span,
+                    format!(
+                        "`{}` is a subtree with parameters, which has no ID",
+                        name.text
+                    ),
+                    "not a tree of the plan",
+                    "only a tree of the plan has an ID in the XML: remove `as …`",
+                ));
+            }
             match &tree.params {
                 None => trees.push((source.file, tree)),
                 Some(params) => {
@@ -240,6 +252,47 @@ pub(crate) fn check_with_prelude(
         .iter()
         .map(|(_, tree)| tree.name.text.clone())
         .collect();
+    // The IDs the trees have in the plan: each its own, none empty.
+    let mut tree_ids: BTreeMap<String, String> = BTreeMap::new();
+    let mut ids: BTreeMap<&str, (FileId, Span)> = BTreeMap::new();
+    for (file, tree) in &trees {
+        let (id, at) = tree
+            .id
+            .as_ref()
+            .map_or((&tree.name.text, tree.name.span), |id| (&id.text, id.span));
+        if id.trim().is_empty() {
+            report.push(error(
+                *file,
+                at,
+                "a tree's ID cannot be empty",
+                "an empty ID",
+                "give it a name, or remove `as …`",
+            ));
+        } else if let Some((first_file, first)) = ids.get(id.as_str()) {
+            report.push(
+                error(
+                    *file,
+                    at,
+                    format!("two trees have the ID {}", crate::parse::quote(id)),
+                    "the same ID again",
+                    "give each tree of the plan its own ID",
+                )
+                .with_labels(vec![
+                    Label::secondary(*first_file, first.range()).with_message("first here"),
+                ]),
+            );
+        } else {
+            ids.insert(id, (*file, at));
+        }
+        if *id != tree.name.text {
+            tree_ids.insert(tree.name.text.clone(), id.clone());
+        }
+    }
+    let tree_id = |tree: &ast::Tree| {
+        tree.id
+            .as_ref()
+            .map_or_else(|| tree.name.text.clone(), |id| id.text.clone())
+    };
 
     // Definitions that call themselves, directly or not.
     for (file, def) in &user_defs {
@@ -256,6 +309,7 @@ pub(crate) fn check_with_prelude(
 
     // Each definition's body, on its own, with its parameters' types.
     let mut lowerer = Lowerer::new(&library, tree_names.clone(), objects.clone(), false);
+    lowerer.tree_ids = tree_ids.clone();
     lowerer.strict = run_checks;
     for def in library
         .defs
@@ -271,7 +325,7 @@ pub(crate) fn check_with_prelude(
     for (file, tree) in &trees {
         let root = lowerer.body(&tree.body, &Ctx::top(*file));
         with_calls.push(PlanTree {
-            id: tree.name.text.clone(),
+            id: tree_id(tree),
             root,
         });
     }
@@ -284,6 +338,7 @@ pub(crate) fn check_with_prelude(
 
     // The plan, calls expanded, with the span of every node.
     let mut lowerer = Lowerer::new(&library, tree_names, objects, true);
+    lowerer.tree_ids = tree_ids;
     lowerer.quiet = true;
     lowerer.strict = run_checks;
     let mut expanded = Vec::new();
@@ -293,7 +348,7 @@ pub(crate) fn check_with_prelude(
         let root = lowerer.body(&tree.body, &Ctx::top(*file));
         spans.push(std::mem::take(&mut lowerer.spans));
         expanded.push(PlanTree {
-            id: tree.name.text.clone(),
+            id: tree_id(tree),
             root,
         });
     }

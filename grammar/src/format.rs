@@ -175,6 +175,10 @@ impl Printer<'_> {
                     self.out.push_str(&params.join(", "));
                     self.out.push(')');
                 }
+                if let Some(id) = &tree.id {
+                    self.out.push_str(" as ");
+                    self.out.push_str(&word(id));
+                }
                 match &tree.body {
                     Body::Block(block) => {
                         self.out.push(' ');

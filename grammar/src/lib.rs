@@ -42,7 +42,7 @@ mod xml;
 pub use check::{Checked, check, lower};
 pub use fold::fold;
 pub use lower::{ExpandError, Library};
-pub use print::{print, print_program, print_with, to_ast, tree_names};
+pub use print::{print, print_program, print_with, to_ast};
 pub use report::{FileId, Loaded, Loader, NoImports, Report};
 pub use types::ParamType;
 pub use xml::{XmlError, import_xml};

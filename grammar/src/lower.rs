@@ -167,6 +167,8 @@ pub(crate) struct Lowerer<'l> {
     pub library: &'l Library,
     /// The trees of the plan, by name.
     pub trees: BTreeSet<String>,
+    /// The ID of each tree of the plan whose ID is not its name (`tree Unit_1 as "Unit 1"`).
+    pub tree_ids: BTreeMap<String, String>,
     /// The declared objects, if any file declares them, and where the first declaration is.
     pub objects: Option<(BTreeSet<String>, FileId, Span)>,
     /// Expand calls (else keep them as `PlanNode::Call`).
@@ -227,6 +229,7 @@ impl<'l> Lowerer<'l> {
         Lowerer {
             library,
             trees,
+            tree_ids: BTreeMap::new(),
             objects,
             expand,
             quiet: false,
@@ -456,7 +459,7 @@ impl<'l> Lowerer<'l> {
                         );
                     }
                 }
-                PlanNode::SubTree(tree.text.clone())
+                PlanNode::SubTree(self.tree_ids.get(&tree.text).unwrap_or(&tree.text).clone())
             }
             NodeKind::OneArm { arm, body } => {
                 let header = Span::new(node.span.start, arm.span.end);

@@ -457,6 +457,10 @@ impl Convert<'_> {
                 .transpose()?,
             _ => None,
         };
+        let id = match parts.peek().map(|p| p.as_rule()) {
+            Some(Rule::word) => parts.next().map(|p| self.word(p)).transpose()?,
+            _ => None,
+        };
         let body = parts
             .next()
             .ok_or_else(|| self.internal(at, "tree without a body"))?;
@@ -467,6 +471,7 @@ impl Convert<'_> {
         Ok(Tree {
             name,
             params,
+            id,
             body,
             span: at,
         })

@@ -4,14 +4,16 @@
 //! - The tree of a unit prints as its coordination block when its id says the mode and its
 //!   root has the block's shape: `…_one_arm` a sequence of one arm's nodes, `…_uncoordinated`
 //!   and `…_sequential` a parallel of two one-arm sequences, `…_synchronous` a sequence (a
-//!   handover when it starts with the giving arm's `KeepGrasp` and the taking arm grasps the
-//!   object); anything else prints as plain control nodes.
+//!   handover when the taking arm grasps the object and the giving arm keeps its grasp, or
+//!   does nothing in the unit); anything else prints as plain control nodes.
 //! - In an arm's block, a node's `arm` is left out when it is the block's arm and comes first.
 //! - Poses print in millimetres and degrees when that gives back the same text, else as the
 //!   quaternion, else quoted; lengths with `m`, forces with `N`.
 //! - A leaf's name prints (`as …`) only when it differs from its default `leaf_name`, or
 //!   when the plan still holds calls (whose expansion would renumber the defaults).
 //! - An `objects` line lists every object the plan names, so a hand edit is checked.
+//! - A tree whose ID is no identifier (`Unit 1`, from Groot2) prints under one, with its ID:
+//!   `tree Unit_1 as "Unit 1"`.
 
 use duet_ir::{Plan, PlanNode, PortValue, leaf_name};
 use duet_stdlib::catalog::{self, NodeId, PortType, port};
@@ -103,8 +105,9 @@ fn is_tree_name(text: &str) -> bool {
 /// node or of a definition of `library`). Then every character but ASCII letters, digits and
 /// `_` becomes `_` (a leading digit gets a `_` before it) and `_2`, `_3`, … is added until
 /// the name is no other tree's, node's or definition's: the same plan always gets the same
-/// names, no two trees one name, and every `run` of the tree the new one.
-pub fn tree_names(plan: &Plan, library: &Library) -> Vec<(String, String)> {
+/// names, no two trees one name, and every `run` of the tree the new one. Such a tree prints
+/// with its ID (`tree Unit_1 as "Unit 1"`), so the program gives back the same plan.
+fn tree_names(plan: &Plan, library: &Library) -> Vec<(String, String)> {
     let taken_by_others = |name: &str| {
         catalog::node(name).is_some() || library.names().any(|defined| defined == name)
     };
@@ -134,6 +137,58 @@ pub fn tree_names(plan: &Plan, library: &Library) -> Vec<(String, String)> {
         .collect()
 }
 
+/// For each tree the main tree runs (its root a sequence of `run`s), the (arm, object) of the
+/// `Release` leaves that open the tree run after it: how plan lowering ends a handover, the
+/// giver letting go at the start of the next unit.
+fn let_go_after(plan: &Plan) -> Vec<(String, Vec<(String, String)>)> {
+    let Some(PlanNode::Sequence(runs)) = plan.trees.first().map(|tree| &tree.root) else {
+        return Vec::new();
+    };
+    let ids: Vec<&str> = runs
+        .iter()
+        .filter_map(|run| match run {
+            PlanNode::SubTree(id) => Some(id.as_str()),
+            PlanNode::Sequence(_)
+            | PlanNode::Fallback(_)
+            | PlanNode::Parallel { .. }
+            | PlanNode::Retry { .. }
+            | PlanNode::Timeout { .. }
+            | PlanNode::Call { .. }
+            | PlanNode::Leaf { .. } => None,
+        })
+        .collect();
+    let release = |node: &PlanNode| match node {
+        PlanNode::Leaf { id, ports, .. } if NodeId::parse(id) == Some(NodeId::Release) => {
+            let text = |name: &str| {
+                ports.iter().find_map(|(port, value)| match value {
+                    PortValue::Literal(text) if port == name => Some(text.clone()),
+                    PortValue::Literal(_) | PortValue::Key(_) => None,
+                })
+            };
+            Some((text(port::ARM)?, text(port::OBJECT)?))
+        }
+        PlanNode::Leaf { .. }
+        | PlanNode::Sequence(_)
+        | PlanNode::Fallback(_)
+        | PlanNode::Parallel { .. }
+        | PlanNode::Retry { .. }
+        | PlanNode::Timeout { .. }
+        | PlanNode::SubTree(_)
+        | PlanNode::Call { .. } => None,
+    };
+    ids.windows(2)
+        .map(|pair| {
+            let next = plan.trees.iter().find(|tree| tree.id == pair[1]);
+            let releases = match next.map(|tree| &tree.root) {
+                Some(PlanNode::Sequence(children)) => children.iter().map_while(release).collect(),
+                Some(root) => release(root).into_iter().collect(),
+                None => Vec::new(),
+            };
+            (pair[0].to_owned(), releases)
+        })
+        .collect()
+}
+
 /// `id` made an identifier: other characters become `_`, a leading digit (or nothing) gets a
 /// `_` before it.
 fn tree_name_of(id: &str) -> String {
@@ -156,6 +211,7 @@ pub fn to_ast(plan: &Plan, library: &Library) -> File {
         leaves: 0,
         objects: Vec::new(),
         tree_names: tree_names(plan, library),
+        let_go_after: let_go_after(plan),
     };
     let trees: Vec<Item> = plan
         .trees
@@ -163,6 +219,8 @@ pub fn to_ast(plan: &Plan, library: &Library) -> File {
         .map(|tree| {
             let name = printer.tree_name(&tree.id);
             Item::Tree(Tree {
+                // The XML's ID when the name is another (`tree Unit_1 as "Unit 1"`).
+                id: (name != tree.id).then(|| to_word(&tree.id)),
                 name: ident(&name),
                 params: None,
                 body: printer.tree_body(&tree.id, &tree.root),
@@ -250,6 +308,9 @@ struct ToAst<'l> {
     objects: Vec<String>,
     /// Each tree's ID and the name it prints with ([`tree_names`]).
     tree_names: Vec<(String, String)>,
+    /// Per tree the main tree runs, the (arm, object) releases the tree run after it opens
+    /// with ([`let_go_after`]).
+    let_go_after: Vec<(String, Vec<(String, String)>)>,
 }
 
 impl ToAst<'_> {
@@ -359,7 +420,7 @@ impl ToAst<'_> {
                     }));
                 }
                 if (mode("_synchronous") || mode("_handover"))
-                    && let Some((object, from, to)) = self.handover(children)
+                    && let Some((object, from, to)) = self.handover(id, children)
                 {
                     let body = self.block(children, Some(&to));
                     return Body::Node(node(NodeKind::Handover {
@@ -435,36 +496,65 @@ impl ToAst<'_> {
         }
     }
 
-    /// (object, giving arm, taking arm) when `children` read as a handover: the first is the
-    /// giver's `KeepGrasp` of the object, the taker grasps it, and every node names its arm.
-    fn handover(&self, children: &[PlanNode]) -> Option<(String, String, String)> {
-        let [PlanNode::Leaf { id, ports, .. }, ..] = children else {
-            return None;
-        };
-        if NodeId::parse(id) != Some(NodeId::KeepGrasp) {
-            return None;
-        }
+    /// (object, giving arm, taking arm) when `children` read as a handover: every node names
+    /// its arm, one arm (the taker) grasps the object, and the other (the giver) does not:
+    /// it keeps its grasp of the object (`KeepGrasp`, before or after the taker's nodes, as
+    /// plan lowering orders the arms), or it does nothing in the block at all (it holds the
+    /// object from the unit before, and the unit run next opens with its release of it).
+    fn handover(&self, tree: &str, children: &[PlanNode]) -> Option<(String, String, String)> {
         let literal = |ports: &[(String, PortValue)], name: &str| {
             ports.iter().find_map(|(port, value)| match value {
                 PortValue::Literal(text) if port == name => Some(text.clone()),
                 PortValue::Literal(_) | PortValue::Key(_) => None,
             })
         };
-        let from = literal(ports, port::ARM)?;
-        let object = literal(ports, port::OBJECT)?;
-        let to = if from == "arm_x" { "arm_y" } else { "arm_x" };
-        let grasps = children.iter().any(|child| {
-            matches!(child, PlanNode::Leaf { id, ports, .. }
-                if NodeId::parse(id) == Some(NodeId::Grasp)
-                    && literal(ports, port::ARM).as_deref() == Some(to)
-                    && literal(ports, port::OBJECT).as_deref() == Some(object.as_str()))
-        });
+        // (node, arm, object) of each leaf of the block.
+        let leaves: Vec<(NodeId, String, String)> = children
+            .iter()
+            .filter_map(|child| match child {
+                PlanNode::Leaf { id, ports, .. } => Some((
+                    NodeId::parse(id)?,
+                    literal(ports, port::ARM)?,
+                    literal(ports, port::OBJECT)?,
+                )),
+                PlanNode::Sequence(_)
+                | PlanNode::Fallback(_)
+                | PlanNode::Parallel { .. }
+                | PlanNode::Retry { .. }
+                | PlanNode::Timeout { .. }
+                | PlanNode::SubTree(_)
+                | PlanNode::Call { .. } => None,
+            })
+            .collect();
         let mut arms = Vec::new();
         let complete = children
             .iter()
             .all(|child| self.collect_arms(child, &mut arms));
-        (grasps && complete && (from == "arm_x" || from == "arm_y"))
-            .then(|| (object, from, to.to_owned()))
+        if !complete {
+            return None;
+        }
+        let other = |arm: &str| match arm {
+            "arm_x" => Some("arm_y"),
+            "arm_y" => Some("arm_x"),
+            _ => None,
+        };
+        let has = |node: NodeId, arm: &str, object: &str| {
+            leaves
+                .iter()
+                .any(|(id, a, o)| *id == node && a == arm && o == object)
+        };
+        leaves.iter().find_map(|(id, to, object)| {
+            let from = other(to)?;
+            let lets_go = || {
+                self.let_go_after.iter().any(|(before, releases)| {
+                    before == tree && releases.iter().any(|(a, o)| a == from && o == object)
+                })
+            };
+            let gives = has(NodeId::KeepGrasp, from, object)
+                || (!arms.iter().any(|a| a == from) && lets_go());
+            (*id == NodeId::Grasp && gives && !has(NodeId::Grasp, from, object))
+                .then(|| (object.clone(), from.to_owned(), to.clone()))
+        })
     }
 
     fn block(&mut self, children: &[PlanNode], scope: Option<&str>) -> Block {

@@ -189,7 +189,7 @@ fn compile_plan_file(
 /// The DSL program of a plan read from a file: folded with the prelude, the program's own
 /// imports (a `.duet` file's, printed as it writes them) and the `--import` libraries (read
 /// relative to the current folder, printed as given). A tree whose ID cannot name a tree of a
-/// program prints under another name, with a warning.
+/// program (`Unit 1`) prints under a name that can, with its ID: `tree Unit_1 as "Unit 1"`.
 fn program_of(
     path: &std::path::Path,
     kind: PlanFile,
@@ -219,13 +219,6 @@ fn program_of(
             )
         })?;
     let folded = duet_dsl::fold(plan.clone(), &library);
-    for (id, name) in duet_dsl::tree_names(&folded, &library) {
-        if id != name {
-            eprintln!(
-                "warning: {source}: tree {id:?} is printed as `{name}` (a tree of a program is named by an identifier that names nothing else)"
-            );
-        }
-    }
     let printed: Vec<String> = own.into_iter().chain(imports.iter().cloned()).collect();
     Ok(duet_dsl::print_program(&folded, &library, &printed))
 }
