@@ -5,9 +5,10 @@
 //! - Over the synthetic sweep (every scenario of the standard and the extended set × mocap and
 //!   markerless noise × mirrored or not, 60 Hz, seed 1), the program is the one
 //!   `duet compile DEMO --emit dsl` prints.
-//! - Over the example programs (`examples/**/*.duet`), it is the example as Duet prints it
-//!   (`duet compile EXAMPLE.duet --emit dsl`: its calls kept, its imports too; comments and
-//!   layout are `duet fmt`'s business). A library of definitions alone has no plan to compile.
+//! - Over the example programs (`examples/**/*.duet`), it is the example as written, but for
+//!   its comments (which the XML does not keep): its calls, imports, coordination blocks and
+//!   objects line come back as they are. A library of definitions alone has no plan to
+//!   compile.
 //!
 //! `cargo run --release -p duet-eval -- --roundtrip --extended --seeds 3` measures the wider
 //! sweep.
@@ -59,6 +60,27 @@ fn load(path: &str, importer: &str) -> Result<duet_dsl::Loaded, String> {
         .map_err(|error| format!("{}: {error}", resolved.display()))
 }
 
+/// `text` without its comment lines, blank lines collapsed, as the printer would lay it out.
+fn without_comments(text: &str) -> String {
+    let mut out = String::new();
+    let mut blank = true;
+    for line in text.lines() {
+        if line.trim_start().starts_with("//") {
+            continue;
+        }
+        let is_blank = line.trim().is_empty();
+        if !(is_blank && blank) {
+            out.push_str(line);
+            out.push('\n');
+        }
+        blank = is_blank;
+    }
+    while out.ends_with("\n\n") {
+        out.pop();
+    }
+    out
+}
+
 fn programs_under(folder: &Path, out: &mut Vec<PathBuf>) {
     let mut entries: Vec<PathBuf> = std::fs::read_dir(folder)
         .expect("the folder")
@@ -102,14 +124,13 @@ fn every_example_program_comes_back_byte_identical() {
                 duet_dsl::ast::Item::Objects(_) | duet_dsl::ast::Item::Tree(_) => None,
             })
             .collect();
-        let printed =
-            duet_dsl::print_program(checked.plan_with_calls(), checked.library(), &imports);
-        // The printed program is the example's program.
-        let again = duet_dsl::check(&name, &printed, &mut load)
-            .unwrap_or_else(|report| panic!("{name} printed does not check:\n{report}"));
-        assert_eq!(again.plan(), checked.plan(), "{name}:\n{printed}");
-        let back = round_trip(&name, &printed, &imports, &mut load);
-        trips.add(&name, &printed, back);
+        // The example as written, but for its comments, which the XML does not keep.
+        let written = without_comments(&text);
+        let again = duet_dsl::check(&name, &written, &mut load)
+            .unwrap_or_else(|report| panic!("{name} without comments does not check:\n{report}"));
+        assert_eq!(again.plan(), checked.plan(), "{name}:\n{written}");
+        let back = round_trip(&name, &written, &imports, &mut load);
+        trips.add(&name, &written, back);
     }
     eprintln!(
         "examples: {} of {} programs byte-identical ({libraries} libraries without a plan)",

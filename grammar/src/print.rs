@@ -6,6 +6,9 @@
 //!   and `…_sequential` a parallel of two one-arm sequences, `…_synchronous` a sequence (a
 //!   handover when the taking arm grasps the object and the giving arm keeps its grasp, or
 //!   does nothing in the unit); anything else prints as plain control nodes.
+//! - Any other tree (a program's own), and each of its nodes outside an arm's block, prints
+//!   as the block its shape reads as ([`ToAst::shaped`]): what a hand-written program wrote
+//!   comes back from the XML, which keeps no blocks, as it was written.
 //! - In an arm's block, a node's `arm` is left out when it is the block's arm and comes first.
 //! - Poses print in millimetres and degrees when that gives back the same text, else as the
 //!   quaternion, else quoted; lengths with `m`, forces with `N`.
@@ -137,6 +140,56 @@ fn tree_names(plan: &Plan, library: &Library) -> Vec<(String, String)> {
         .collect()
 }
 
+/// The suffixes of the IDs of the trees plan lowering makes, one per mode.
+const MODES: [&str; 6] = [
+    "_one_arm",
+    "_idle",
+    "_uncoordinated",
+    "_sequential",
+    "_synchronous",
+    "_handover",
+];
+
+/// Whether `node` moves an object held by both arms along one path.
+fn coordinated(node: &PlanNode) -> bool {
+    match node {
+        PlanNode::Leaf { id, .. } => NodeId::parse(id) == Some(NodeId::ExecCoordinatedTrajectory),
+        PlanNode::Call { tree, .. } => tree == "carry" || tree == "carry_to",
+        PlanNode::Sequence(_)
+        | PlanNode::Fallback(_)
+        | PlanNode::Parallel { .. }
+        | PlanNode::Retry { .. }
+        | PlanNode::Timeout { .. }
+        | PlanNode::SubTree(_) => false,
+    }
+}
+
+/// Whether a branch holds on: a `hold_until` call, or a `retry forever` of a `KeepGrasp`.
+fn holds_on(branch: &PlanNode) -> bool {
+    let keeps = |node: &PlanNode| matches!(node, PlanNode::Leaf { id, .. } if NodeId::parse(id) == Some(NodeId::KeepGrasp));
+    let holds = |node: &PlanNode| match node {
+        PlanNode::Call { tree, .. } => tree == "hold_until",
+        PlanNode::Retry {
+            attempts: None,
+            child,
+        } => match child.as_ref() {
+            PlanNode::Sequence(children) => children.first().is_some_and(keeps),
+            other => keeps(other),
+        },
+        PlanNode::Retry { .. }
+        | PlanNode::Sequence(_)
+        | PlanNode::Fallback(_)
+        | PlanNode::Parallel { .. }
+        | PlanNode::Timeout { .. }
+        | PlanNode::SubTree(_)
+        | PlanNode::Leaf { .. } => false,
+    };
+    match branch {
+        PlanNode::Sequence(children) => children.iter().any(holds),
+        other => holds(other),
+    }
+}
+
 /// For each tree the main tree runs (its root a sequence of `run`s), the (arm, object) of the
 /// `Release` leaves that open the tree run after it: how plan lowering ends a handover, the
 /// giver letting go at the start of the next unit.
@@ -212,6 +265,7 @@ pub fn to_ast(plan: &Plan, library: &Library) -> File {
         objects: Vec::new(),
         tree_names: tree_names(plan, library),
         let_go_after: let_go_after(plan),
+        shapes: false,
     };
     let trees: Vec<Item> = plan
         .trees
@@ -311,6 +365,9 @@ struct ToAst<'l> {
     /// Per tree the main tree runs, the (arm, object) releases the tree run after it opens
     /// with ([`let_go_after`]).
     let_go_after: Vec<(String, Vec<(String, String)>)>,
+    /// Whether the tree being printed is a program's own, whose nodes print as the blocks
+    /// their shapes read as ([`ToAst::shaped`]); a unit's nested nodes are its calls'.
+    shapes: bool,
 }
 
 impl ToAst<'_> {
@@ -403,6 +460,23 @@ impl ToAst<'_> {
 
     fn tree_body(&mut self, id: &str, root: &PlanNode) -> Body {
         let mode = |suffix: &str| id.ends_with(suffix);
+        // A tree that is no unit of Duet's (a program's own): its shape says the blocks.
+        self.shapes = !MODES.iter().any(|suffix| mode(suffix));
+        if self.shapes {
+            return match root {
+                PlanNode::Sequence(children) => match self.shaped(root) {
+                    Some(block) => Body::Node(block),
+                    None => Body::Block(self.block(children, None)),
+                },
+                PlanNode::Fallback(_)
+                | PlanNode::Parallel { .. }
+                | PlanNode::Retry { .. }
+                | PlanNode::Timeout { .. }
+                | PlanNode::SubTree(_)
+                | PlanNode::Call { .. }
+                | PlanNode::Leaf { .. } => Body::Node(self.node(root, None)),
+            };
+        }
         match root {
             PlanNode::Sequence(children) => {
                 // A unit of one arm's nodes (an uncoordinated or sequential unit whose other
@@ -440,51 +514,10 @@ impl ToAst<'_> {
                 success: 2,
                 children,
             } if mode("_sequential") || mode("_uncoordinated") => {
-                if let [PlanNode::Sequence(first), PlanNode::Sequence(second)] = children.as_slice()
-                    && let (Some(a), Some(b)) =
-                        (self.single_arm(&children[0]), self.single_arm(&children[1]))
-                    && a != b
-                {
-                    let first_block = self.block(first, Some(&a));
-                    let second_block = self.block(second, Some(&b));
-                    let kind = if mode("_sequential") {
-                        NodeKind::Sequential {
-                            roles: vec![
-                                RoleBlock {
-                                    role: Role::Dominant,
-                                    arm: ident(&a),
-                                    body: first_block,
-                                    span: Span::default(),
-                                },
-                                RoleBlock {
-                                    role: Role::Reference,
-                                    arm: ident(&b),
-                                    body: second_block,
-                                    span: Span::default(),
-                                },
-                            ],
-                            braces: Span::default(),
-                        }
-                    } else {
-                        NodeKind::Uncoordinated {
-                            branches: vec![
-                                ArmBlock {
-                                    arm: ident(&a),
-                                    body: first_block,
-                                    span: Span::default(),
-                                },
-                                ArmBlock {
-                                    arm: ident(&b),
-                                    body: second_block,
-                                    span: Span::default(),
-                                },
-                            ],
-                            braces: Span::default(),
-                        }
-                    };
-                    return Body::Node(node(kind));
+                match self.arm_pair(children, mode("_sequential")) {
+                    Some(kind) => Body::Node(node(kind)),
+                    None => Body::Node(self.node(root, None)),
                 }
-                Body::Node(self.node(root, None))
             }
             PlanNode::Fallback(_)
             | PlanNode::Parallel { .. }
@@ -494,6 +527,107 @@ impl ToAst<'_> {
             | PlanNode::Call { .. }
             | PlanNode::Leaf { .. } => Body::Node(self.node(root, None)),
         }
+    }
+
+    /// The coordination block `node` reads as, outside any arm's block and a unit's tree
+    /// (whose ID says its mode): a sequence is a `handover` when the giver keeps its grasp
+    /// while the taker grasps, `one_arm` when every node is one arm's, `synchronous` when both
+    /// arms move one object on one path; a parallel of two arms' sequences is `sequential`
+    /// when the second arm holds until the first is done (`hold_until`, or a `retry forever`
+    /// of its `KeepGrasp`), else `uncoordinated`.
+    fn shaped(&mut self, plan_node: &PlanNode) -> Option<Node> {
+        match plan_node {
+            PlanNode::Sequence(children) => {
+                if let Some((object, from, to)) = self.handover("", children) {
+                    let body = self.block(children, Some(&to));
+                    return Some(node(NodeKind::Handover {
+                        object: to_word(&object),
+                        from: ident(&from),
+                        to: ident(&to),
+                        body,
+                    }));
+                }
+                if let Some(arm) = self.single_arm(plan_node) {
+                    let body = self.block(children, Some(&arm));
+                    return Some(node(NodeKind::OneArm {
+                        arm: ident(&arm),
+                        body,
+                    }));
+                }
+                let mut arms = Vec::new();
+                if self.collect_arms(plan_node, &mut arms) && children.iter().any(coordinated) {
+                    let body = self.block(children, None);
+                    return Some(node(NodeKind::Synchronous(body)));
+                }
+                None
+            }
+            PlanNode::Parallel {
+                success: 2,
+                children,
+            } => {
+                let holds = children.get(1).is_some_and(holds_on);
+                self.arm_pair(children, holds).map(node)
+            }
+            PlanNode::Parallel { .. }
+            | PlanNode::Fallback(_)
+            | PlanNode::Retry { .. }
+            | PlanNode::Timeout { .. }
+            | PlanNode::SubTree(_)
+            | PlanNode::Call { .. }
+            | PlanNode::Leaf { .. } => None,
+        }
+    }
+
+    /// Two sequences of one arm each, different arms, as `sequential` (the first dominant) or
+    /// `uncoordinated`.
+    fn arm_pair(&mut self, children: &[PlanNode], sequential: bool) -> Option<NodeKind> {
+        let [PlanNode::Sequence(first), PlanNode::Sequence(second)] = children else {
+            return None;
+        };
+        let (Some(a), Some(b)) = (self.single_arm(&children[0]), self.single_arm(&children[1]))
+        else {
+            return None;
+        };
+        if a == b {
+            return None;
+        }
+        let first_block = self.block(first, Some(&a));
+        let second_block = self.block(second, Some(&b));
+        Some(if sequential {
+            NodeKind::Sequential {
+                roles: vec![
+                    RoleBlock {
+                        role: Role::Dominant,
+                        arm: ident(&a),
+                        body: first_block,
+                        span: Span::default(),
+                    },
+                    RoleBlock {
+                        role: Role::Reference,
+                        arm: ident(&b),
+                        body: second_block,
+                        span: Span::default(),
+                    },
+                ],
+                braces: Span::default(),
+            }
+        } else {
+            NodeKind::Uncoordinated {
+                branches: vec![
+                    ArmBlock {
+                        arm: ident(&a),
+                        body: first_block,
+                        span: Span::default(),
+                    },
+                    ArmBlock {
+                        arm: ident(&b),
+                        body: second_block,
+                        span: Span::default(),
+                    },
+                ],
+                braces: Span::default(),
+            }
+        })
     }
 
     /// (object, giving arm, taking arm) when `children` read as a handover: every node names
@@ -582,6 +716,12 @@ impl ToAst<'_> {
     }
 
     fn node(&mut self, plan_node: &PlanNode, scope: Option<&str>) -> Node {
+        if self.shapes
+            && scope.is_none()
+            && let Some(block) = self.shaped(plan_node)
+        {
+            return block;
+        }
         match plan_node {
             PlanNode::Sequence(children) => node(NodeKind::Sequence(self.block(children, scope))),
             PlanNode::Fallback(children) => node(NodeKind::Fallback(self.block(children, scope))),

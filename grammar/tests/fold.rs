@@ -141,9 +141,9 @@ fn a_library_the_program_imports_folds_outermost_first() {
 
 objects cup
 
-tree Main {
-    pick(arm: arm_x, object: cup, pose: {cup_pose}, offset: (0, 0, 80) mm)
-    reach(arm: arm_x, object: cup, pose: {cup_pose}, offset: (0, 0, 200) mm)
+tree Main = one_arm arm_x {
+    pick(object: cup, pose: {cup_pose}, offset: (0, 0, 80) mm)
+    reach(object: cup, pose: {cup_pose}, offset: (0, 0, 200) mm)
 }
 "#;
     let imports = ["moves.duet".to_owned()];
@@ -161,16 +161,16 @@ tree Main {
 fn a_shape_that_was_edited_stays_expanded() {
     let text = r#"objects cup
 
-tree Main {
+tree Main = one_arm arm_x {
     DetectObject(object: cup, pose: {cup_pose})
     fallback {
-        AtPose(arm: arm_x, target: {cup_pose}, offset: (0, 0, 80) mm)
-        ExecuteTrajectory(arm: arm_x, target: {cup_pose}, offset: (0, 0, 90) mm)
+        AtPose(target: {cup_pose}, offset: (0, 0, 80) mm)
+        ExecuteTrajectory(target: {cup_pose}, offset: (0, 0, 90) mm)
     }
     DetectObject(object: cup, pose: {cup_pose}) as look
     fallback {
-        AtPose(arm: arm_x, target: {cup_pose}, offset: (0, 0, 80) mm)
-        ExecuteTrajectory(arm: arm_x, target: {cup_pose}, offset: (0, 0, 80) mm)
+        AtPose(target: {cup_pose}, offset: (0, 0, 80) mm)
+        ExecuteTrajectory(target: {cup_pose}, offset: (0, 0, 80) mm)
     }
 }
 "#;
