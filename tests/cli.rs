@@ -21,7 +21,7 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use common::{duet, recordings, root, scratch_folder, snapshot_name};
+use common::{duet, duet_in, recordings, root, scratch_folder, snapshot_name};
 
 #[test]
 fn inspect_every_example() {
@@ -761,8 +761,8 @@ fn timelines_of_the_examples() {
 }
 
 /// A demonstration's plan printed as a DSL program compiles back to the same behaviour tree,
-/// byte for byte; the tree read back from its XML prints the same program's expanded form,
-/// which compiles to the same tree again.
+/// byte for byte; the tree read back from its XML prints the same program, byte for byte
+/// (its shapes folded back into the prelude's calls), which compiles to the same tree again.
 #[test]
 fn plans_go_through_the_dsl_and_back_unchanged() {
     let scratch = scratch_folder("dsl-cli");
@@ -784,10 +784,67 @@ fn plans_go_through_the_dsl_and_back_unchanged() {
         let imported_text = imported.to_string_lossy().into_owned();
         let back = duet(&["compile", &xml_text, "--emit", "dsl", "-o", &imported_text]);
         assert_eq!(back.status, 0, "{demo}: XML → DSL: {}", back.stderr);
+        let program_back = std::fs::read_to_string(&imported).expect("the imported program");
+        let program_made = std::fs::read_to_string(&program).expect("the program");
+        assert_eq!(
+            program_back, program_made,
+            "{demo}: DSL → XML → DSL differs"
+        );
         let round = duet(&["compile", &imported_text, "--emit", "bt"]);
         assert_eq!(round.status, 0, "{demo}: imported DSL: {}", round.stderr);
         assert_eq!(round.stdout, bt.stdout, "{demo}: XML → DSL → XML differs");
     }
+    let _ = std::fs::remove_dir_all(&scratch);
+}
+
+/// The XML of a program that imports a library prints back as that program when the library
+/// is given with `--import`: its shapes fold into the library's calls, and the program
+/// imports it as written. `--import` anywhere else is an error.
+#[test]
+fn imported_xml_folds_into_the_calls_of_a_library_given_with_import() {
+    let scratch = scratch_folder("dsl-import");
+    let folder = root().join("examples/dsl");
+    let bt = duet_in(&folder, &["compile", "cups.duet", "--emit", "bt"]);
+    assert_eq!(bt.status, 0, "{}", bt.stderr);
+    let xml = scratch.join("cups.xml");
+    std::fs::write(&xml, &bt.stdout).expect("write the tree");
+    let xml_text = xml.to_string_lossy().into_owned();
+    let back = duet_in(
+        &folder,
+        &[
+            "compile",
+            &xml_text,
+            "--emit",
+            "dsl",
+            "--import",
+            "moves.duet",
+        ],
+    );
+    assert_eq!(back.status, 0, "{}", back.stderr);
+    let written = std::fs::read_to_string(folder.join("cups.duet")).expect("the example");
+    let code: Vec<&str> = written
+        .lines()
+        .filter(|line| !line.starts_with("//"))
+        .skip_while(|line| line.is_empty())
+        .collect();
+    assert_eq!(back.stdout, format!("{}\n", code.join("\n")));
+    // Without the library the prelude's shapes still fold; the library's stay expanded.
+    let alone = duet_in(&folder, &["compile", &xml_text, "--emit", "dsl"]);
+    assert_eq!(alone.status, 0, "{}", alone.stderr);
+    assert!(alone.stdout.contains("reach(") && alone.stdout.contains("retry 3"));
+    let wrong = duet_in(
+        &folder,
+        &[
+            "compile",
+            &xml_text,
+            "--emit",
+            "bt",
+            "--import",
+            "moves.duet",
+        ],
+    );
+    assert_eq!(wrong.status, 1);
+    assert!(wrong.stderr.contains("--emit dsl"), "{}", wrong.stderr);
     let _ = std::fs::remove_dir_all(&scratch);
 }
 
