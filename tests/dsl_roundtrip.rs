@@ -22,7 +22,7 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use duet_eval::roundtrip::{RoundTrips, round_trip, round_trip_table};
+use duet_eval::roundtrip::{RoundTrips, handover_table, round_trip, round_trip_table};
 
 #[test]
 fn every_printed_program_of_the_synthetic_sweep_comes_back_byte_identical() {
@@ -152,29 +152,12 @@ fn every_example_program_comes_back_byte_identical() {
 /// until the next unit lets go), and no other unit does.
 #[test]
 fn every_handover_of_the_synthetic_sweep_prints_as_a_handover_block() {
-    let params = duet_passes::AnalysisParams::default();
-    let (mut handovers, mut printed) = (0, 0);
-    let mut wrong = Vec::new();
-    for case in &duet_eval::sweep_extended_at(&[1], &[60.0]) {
-        let analysed = duet_eval::run_case(case, &params).expect("the case runs");
-        let session = duet_eval::session_of(case, &params);
-        let actions = session.actions(&analysed.sampled, &analysed.graphs);
-        let plan = session.lower(&actions.coordination, &analysed.graphs, &analysed.sampled);
-        let text = duet_dsl::print(&plan);
-        for (index, unit) in actions.coordination.units.iter().enumerate() {
-            let header = format!("tree Unit{index}_{} = ", unit.mode.as_str());
-            let Some(line) = text.lines().find(|line| line.starts_with(&header)) else {
-                continue;
-            };
-            let is_handover = line[header.len()..].starts_with("handover ");
-            handovers += usize::from(unit.handover_from.is_some());
-            printed += usize::from(is_handover);
-            if is_handover != unit.handover_from.is_some() {
-                wrong.push(format!("{} unit {index}: {line}", case.label()));
-            }
-        }
-    }
-    eprintln!("handovers: {printed} printed as handover blocks, {handovers} in the sweep");
-    assert!(handovers >= 8, "the sweep has handovers: {handovers}");
-    assert!(wrong.is_empty(), "{}", wrong.join("\n"));
+    let table = handover_table(&duet_eval::sweep_extended_at(&[1], &[60.0]));
+    eprintln!(
+        "handovers: {} of {} printed as handover blocks",
+        table.printed, table.handovers
+    );
+    assert!(table.handovers >= 8, "the sweep has handovers: {table:?}");
+    assert_eq!(table.printed, table.handovers, "{table:?}");
+    assert!(table.wrong.is_empty(), "{}", table.wrong.join("\n"));
 }

@@ -75,6 +75,8 @@ pub struct File {
 
 /// A top-level item.
 #[derive(Debug, Clone, PartialEq)]
+// A file holds a handful of items, read once: boxing its trees would buy nothing.
+#[allow(clippy::large_enum_variant)]
 pub enum Item {
     /// `import "file.duet"`.
     Import(Import),

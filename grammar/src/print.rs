@@ -174,7 +174,13 @@ fn holds_on(branch: &PlanNode) -> bool {
             child,
         } => match child.as_ref() {
             PlanNode::Sequence(children) => children.first().is_some_and(keeps),
-            other => keeps(other),
+            leaf @ PlanNode::Leaf { .. } => keeps(leaf),
+            PlanNode::Fallback(_)
+            | PlanNode::Parallel { .. }
+            | PlanNode::Retry { .. }
+            | PlanNode::Timeout { .. }
+            | PlanNode::SubTree(_)
+            | PlanNode::Call { .. } => false,
         },
         PlanNode::Retry { .. }
         | PlanNode::Sequence(_)
@@ -186,7 +192,12 @@ fn holds_on(branch: &PlanNode) -> bool {
     };
     match branch {
         PlanNode::Sequence(children) => children.iter().any(holds),
-        other => holds(other),
+        node @ (PlanNode::Call { .. } | PlanNode::Retry { .. }) => holds(node),
+        PlanNode::Fallback(_)
+        | PlanNode::Parallel { .. }
+        | PlanNode::Timeout { .. }
+        | PlanNode::SubTree(_)
+        | PlanNode::Leaf { .. } => false,
     }
 }
 

@@ -4,7 +4,8 @@
 //! `duet_dsl::fold`) and printed again must be the same text, byte for byte. Over the
 //! synthetic sweep the program is the one Duet prints for each demonstration; the round-trip
 //! test (`tests/dsl_roundtrip.rs`, which adds the example programs) and
-//! `duet-eval --roundtrip` share this code.
+//! `duet-eval --roundtrip` share this code. [`handover_table`] counts the handover units that
+//! print as `handover` blocks.
 
 use duet_dsl::Loader;
 use duet_passes::AnalysisParams;
@@ -113,4 +114,47 @@ pub fn round_trip_table(cases: &[Case]) -> RoundTrips {
         }
     }
     trips
+}
+
+/// How the handover units of a sweep print.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Handovers {
+    /// Units with a handover (`handover_from`).
+    pub handovers: usize,
+    /// Of those, the ones printed as a `handover` block.
+    pub printed: usize,
+    /// One entry per unit printed as a handover block without being one, or the other way
+    /// round: its case, unit and the tree's first line.
+    pub wrong: Vec<String>,
+}
+
+/// Whether each unit of each case's printed program is a `handover` block exactly when the
+/// coordination found a handover there.
+pub fn handover_table(cases: &[Case]) -> Handovers {
+    let params = AnalysisParams::default();
+    let mut table = Handovers::default();
+    for case in cases {
+        let Ok(analysed) = run_case(case, &params) else {
+            continue;
+        };
+        let session = session_of(case, &params);
+        let actions = session.actions(&analysed.sampled, &analysed.graphs);
+        let plan = session.lower(&actions.coordination, &analysed.graphs, &analysed.sampled);
+        let text = duet_dsl::print(&plan);
+        for (index, unit) in actions.coordination.units.iter().enumerate() {
+            let header = format!("tree Unit{index}_{} = ", unit.mode.as_str());
+            let Some(line) = text.lines().find(|line| line.starts_with(&header)) else {
+                continue;
+            };
+            let is_handover = line[header.len()..].starts_with("handover ");
+            table.handovers += usize::from(unit.handover_from.is_some());
+            table.printed += usize::from(is_handover && unit.handover_from.is_some());
+            if is_handover != unit.handover_from.is_some() {
+                table
+                    .wrong
+                    .push(format!("{} unit {index}: {line}", case.label()));
+            }
+        }
+    }
+    table
 }

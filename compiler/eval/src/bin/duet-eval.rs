@@ -11,7 +11,8 @@
 //! cargo run --release -p duet-eval -- --roundtrip [--seeds N] [--rates …] [--extended] [--scenario NAME]
 //! ```
 //! `--roundtrip` counts the printed programs that come back byte-identical through
-//! BehaviorTree.CPP XML (`duet_eval::roundtrip`) and lists the others.
+//! BehaviorTree.CPP XML (`duet_eval::roundtrip`) and lists the others, and the handover units
+//! printed as `handover` blocks.
 //! `--events` prints the timing of grasps and releases against the truth: per scenario and
 //! noise, the median signed error (predicted − true) and the fraction within 0.1 s (mocap) or
 //! 0.2 s (markerless). `--extended` adds the situations of the real takes
@@ -706,6 +707,16 @@ fn roundtrip_report(cases: &[Case], only: Option<&String>) {
     );
     for failure in &trips.failures {
         println!("- {failure}");
+    }
+    let handovers = duet_eval::roundtrip::handover_table(&cases);
+    println!(
+        "handover units printed as handover blocks: {} of {} ({} other units printed as one or missed)",
+        handovers.printed,
+        handovers.handovers,
+        handovers.wrong.len()
+    );
+    for wrong in &handovers.wrong {
+        println!("- {wrong}");
     }
 }
 
