@@ -1,8 +1,9 @@
 //! The print → parse round trip on generated plans: any structure of control nodes, catalog
 //! leaves with their ports in any order, literals of every type (hostile object names, poses
-//! canonical or not, numbers as written), keys, names default or not, prelude calls, and unit
-//! trees shaped like the coordination blocks. Names and types only (`lower`): random plans do
-//! not run.
+//! canonical or not, numbers as written), keys, names default or not, prelude calls, unit
+//! trees shaped like the coordination blocks, and tree IDs that are no identifier. Names and
+//! types only (`lower`): random plans do not run. A plan with calls, expanded and folded
+//! (`duet_dsl::fold`, as an XML import does), has its calls again.
 
 // Generators build what they test; a failure to build is a bug of the test.
 #![allow(clippy::expect_used, clippy::unwrap_used)]
@@ -267,13 +268,27 @@ fn unit(calls: bool) -> BoxedStrategy<(String, PlanNode)> {
     .boxed()
 }
 
+/// The ID of the helper tree: an identifier, or one a program cannot name a tree with (from
+/// Groot2: spaces, a leading digit, a catalog node's or a prelude subtree's name), which
+/// prints as `tree NAME as "ID"`.
+fn helper_id() -> impl Strategy<Value = String> {
+    proptest::sample::select(vec![
+        "Helper", "Unit 1", "9 lives", "Grasp", "reach", "tür-2",
+    ])
+    .prop_map(str::to_owned)
+}
+
 fn plan(calls: bool) -> impl Strategy<Value = Plan> {
+    helper_id().prop_flat_map(move |helper_id| plan_with_helper(calls, helper_id))
+}
+
+fn plan_with_helper(calls: bool, helper_id: String) -> impl Strategy<Value = Plan> {
     (
         proptest::collection::vec(unit(calls), 1..4),
-        node(None, calls, vec!["Helper".to_owned()]),
+        node(None, calls, vec![helper_id.clone()]),
         node(None, calls, Vec::new()),
     )
-        .prop_map(|(units, main_extra, helper)| {
+        .prop_map(move |(units, main_extra, helper)| {
             let mut trees = Vec::new();
             let mut runs = Vec::new();
             for (index, (id, root)) in units.into_iter().enumerate() {
@@ -289,7 +304,7 @@ fn plan(calls: bool) -> impl Strategy<Value = Plan> {
             }];
             all.extend(trees);
             all.push(PlanTree {
-                id: "Helper".into(),
+                id: helper_id.clone(),
                 root: helper,
             });
             Plan { trees: all }
@@ -323,5 +338,8 @@ proptest! {
         // Expanding the plan, or lowering its text expanded, is the same.
         let expanded = duet_dsl::expand(plan.clone()).map_err(|e| e.to_string());
         prop_assert_eq!(expanded.as_ref(), Ok(back.plan()));
+        // And folding the expanded plan gives back its calls (what an XML import prints).
+        let folded = duet_dsl::fold(back.plan().clone(), duet_dsl::Library::prelude());
+        prop_assert_eq!(&folded, &plan, "{}", text);
     }
 }
