@@ -10,7 +10,10 @@
 //! included** (a leaf inside a call has its default name, numbered where it stands in the
 //! whole plan, since a call's leaves are unnamed until the plan is named). Otherwise its
 //! children are tried. Leaves left outside calls lose a name that is their default one, so a
-//! printed program writes `as …` only for a name someone gave. A whole-plan check ends it:
+//! printed program writes `as …` only for a name someone gave. A name of the default form
+//! numbered for another place (a node was added or removed before it in Groot2) is taken for
+//! a default name too, and the leaf renumbered: otherwise one edit would keep every shape
+//! after it from folding. A whole-plan check ends it:
 //! the folded plan expands to the plan given, or the plan is given back unfolded.
 //!
 //! What is never folded: a definition whose body is a single catalog leaf or `run` (an alias:
@@ -38,8 +41,14 @@ struct Pattern<'l> {
 
 /// The plan with every node that is the expansion of a call of `library` folded back into
 /// that call (see the module documentation). The plan given is named first
-/// ([`Plan::name_leaves`]); `library.expand` of the result gives it back.
+/// ([`Plan::name_leaves`]), a leaf whose name is a default name for another place
+/// (`Grasp_mug_4` where it is the fifth leaf: a node was added or removed before it in
+/// Groot2) taking the default name of where it stands; `library.expand` of the result gives
+/// that plan back.
 pub fn fold(mut plan: Plan, library: &Library) -> Plan {
+    for tree in &mut plan.trees {
+        forget_stale_names(&mut tree.root);
+    }
     plan.name_leaves();
     let trees: BTreeSet<String> = plan.trees.iter().map(|tree| tree.id.clone()).collect();
     let patterns = patterns(library, &trees);
@@ -336,6 +345,29 @@ fn name_from(node: &mut PlanNode, count: &mut usize) {
             *count += 1;
             if name.is_empty() {
                 *name = leaf_name(id, ports, *count);
+            }
+        }
+        PlanNode::SubTree(_) | PlanNode::Call { .. } => {}
+    }
+}
+
+/// Clears the name of every leaf under `node` that has the form of a default name
+/// ([`leaf_name`] with some number), so that it is numbered where it stands now.
+fn forget_stale_names(node: &mut PlanNode) {
+    match node {
+        PlanNode::Sequence(children)
+        | PlanNode::Fallback(children)
+        | PlanNode::Parallel { children, .. } => children.iter_mut().for_each(forget_stale_names),
+        PlanNode::Retry { child, .. } | PlanNode::Timeout { child, .. } => {
+            forget_stale_names(child);
+        }
+        PlanNode::Leaf { id, name, ports } => {
+            let stale = name
+                .rsplit_once('_')
+                .and_then(|(_, number)| number.parse::<usize>().ok())
+                .is_some_and(|number| *name == leaf_name(id, ports, number));
+            if stale {
+                name.clear();
             }
         }
         PlanNode::SubTree(_) | PlanNode::Call { .. } => {}

@@ -278,3 +278,39 @@ fn every_form_of_a_handover_prints_as_a_handover_block() {
         "{printed}"
     );
 }
+
+/// A node added in Groot2 shifts the numbers of every default name after it: those names are
+/// still taken for default ones, so the shapes after the edit fold as before.
+#[test]
+fn shapes_after_a_node_added_in_groot_still_fold() {
+    let checked = duet_dsl::check("p.duet", EVERY_SHAPE, &mut load).expect("checks");
+    let valid = duet_backends::validate(checked.plan().clone()).expect("valid");
+    let xml = duet_backends::btcpp::emit(&valid);
+    let opening = "<BehaviorTree ID=\"Unit0_one_arm\">\n    <Sequence>\n";
+    assert!(xml.contains(opening), "{xml}");
+    let edited = xml.replacen(
+        opening,
+        &format!("{opening}      <DetectObject name=\"look_first\" object=\"tray\" pose=\"{{tray_pose}}\"/>\n"),
+        1,
+    );
+    let imported = duet_dsl::import_xml(&edited).unwrap_or_else(|e| panic!("{e}"));
+    let folded = duet_dsl::fold(imported, Library::prelude());
+    assert_eq!(
+        calls(&folded),
+        [
+            "reach",
+            "put",
+            "reach",
+            "carry",
+            "carry_to",
+            "track",
+            "hold_until"
+        ]
+    );
+    let printed = duet_dsl::print(&folded);
+    assert_eq!(printed.matches(" as ").count(), 1, "{printed}");
+    assert!(
+        printed.contains("DetectObject(object: tray, pose: {tray_pose}) as look_first"),
+        "{printed}"
+    );
+}
