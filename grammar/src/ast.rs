@@ -75,6 +75,8 @@ pub struct File {
 
 /// A top-level item.
 #[derive(Debug, Clone, PartialEq)]
+// A file holds a handful of items, read once: boxing its trees would buy nothing.
+#[allow(clippy::large_enum_variant)]
 pub enum Item {
     /// `import "file.duet"`.
     Import(Import),
@@ -120,6 +122,8 @@ pub struct Tree {
     pub name: Ident,
     /// Its parameters, if it is a definition (`tree reach(…)`; `Some(vec![])` for `tree f()`).
     pub params: Option<Vec<Param>>,
+    /// `as "Unit 1"`: its ID in the plan (and the XML) when that is not its name.
+    pub id: Option<Word>,
     /// Its body.
     pub body: Body,
     /// The whole item.

@@ -4,21 +4,26 @@
 //! - The tree of a unit prints as its coordination block when its id says the mode and its
 //!   root has the block's shape: `…_one_arm` a sequence of one arm's nodes, `…_uncoordinated`
 //!   and `…_sequential` a parallel of two one-arm sequences, `…_synchronous` a sequence (a
-//!   handover when it starts with the giving arm's `KeepGrasp` and the taking arm grasps the
-//!   object); anything else prints as plain control nodes.
+//!   handover when the taking arm grasps the object and the giving arm keeps its grasp, or
+//!   does nothing in the unit); anything else prints as plain control nodes.
+//! - Any other tree (a program's own), and each of its nodes outside an arm's block, prints
+//!   as the block its shape reads as ([`ToAst::shaped`]): what a hand-written program wrote
+//!   comes back from the XML, which keeps no blocks, as it was written.
 //! - In an arm's block, a node's `arm` is left out when it is the block's arm and comes first.
 //! - Poses print in millimetres and degrees when that gives back the same text, else as the
 //!   quaternion, else quoted; lengths with `m`, forces with `N`.
 //! - A leaf's name prints (`as …`) only when it differs from its default `leaf_name`, or
 //!   when the plan still holds calls (whose expansion would renumber the defaults).
 //! - An `objects` line lists every object the plan names, so a hand edit is checked.
+//! - A tree whose ID is no identifier (`Unit 1`, from Groot2) prints under one, with its ID:
+//!   `tree Unit_1 as "Unit 1"`.
 
 use duet_ir::{Plan, PlanNode, PortValue, leaf_name};
 use duet_stdlib::catalog::{self, NodeId, PortType, port};
 
 use crate::ast::{
-    Arg, ArmBlock, Block, Body, Call, File, Ident, Item, Node, NodeKind, Number, Objects, Role,
-    RoleBlock, Span, Tree, Value, ValueKind, Word,
+    Arg, ArmBlock, Block, Body, Call, File, Ident, Import, Item, Node, NodeKind, Number, Objects,
+    Role, RoleBlock, Span, Tree, Value, ValueKind, Word,
 };
 use crate::lower::Library;
 use crate::types::ParamType;
@@ -71,6 +76,197 @@ pub fn print_with(plan: &Plan, library: &Library) -> String {
     crate::format::format_file(&to_ast(plan, library), "")
 }
 
+/// The plan as a program that first imports `imports` (paths as `import "…"` writes them):
+/// how a plan whose calls use a user library's definitions prints, so that it checks.
+pub fn print_program(plan: &Plan, library: &Library, imports: &[String]) -> String {
+    let mut file = to_ast(plan, library);
+    let imports = imports.iter().map(|path| {
+        Item::Import(Import {
+            path: Word {
+                text: path.clone(),
+                quoted: true,
+                span: Span::default(),
+            },
+            span: Span::default(),
+        })
+    });
+    file.items.splice(0..0, imports);
+    crate::format::format_file(&file, "")
+}
+
+/// Whether `text` can name a tree of the program: an identifier.
+fn is_tree_name(text: &str) -> bool {
+    let mut chars = text.chars();
+    chars
+        .next()
+        .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+}
+
+/// The name each tree of `plan` prints with, in plan order: its ID, unless that cannot name a
+/// tree of a program (not an identifier, like `Unit 1` from Groot2, or the name of a catalog
+/// node or of a definition of `library`). Then every character but ASCII letters, digits and
+/// `_` becomes `_` (a leading digit gets a `_` before it) and `_2`, `_3`, … is added until
+/// the name is no other tree's, node's or definition's: the same plan always gets the same
+/// names, no two trees one name, and every `run` of the tree the new one. Such a tree prints
+/// with its ID (`tree Unit_1 as "Unit 1"`), so the program gives back the same plan.
+fn tree_names(plan: &Plan, library: &Library) -> Vec<(String, String)> {
+    let taken_by_others = |name: &str| {
+        catalog::node(name).is_some() || library.names().any(|defined| defined == name)
+    };
+    let keeps = |id: &str| is_tree_name(id) && !taken_by_others(id);
+    let mut taken: std::collections::BTreeSet<String> = plan
+        .trees
+        .iter()
+        .filter(|tree| keeps(&tree.id))
+        .map(|tree| tree.id.clone())
+        .collect();
+    plan.trees
+        .iter()
+        .map(|tree| {
+            if keeps(&tree.id) {
+                return (tree.id.clone(), tree.id.clone());
+            }
+            let base = tree_name_of(&tree.id);
+            let mut name = base.clone();
+            let mut n = 2;
+            while taken.contains(&name) || taken_by_others(&name) {
+                name = format!("{base}_{n}");
+                n += 1;
+            }
+            taken.insert(name.clone());
+            (tree.id.clone(), name)
+        })
+        .collect()
+}
+
+/// The suffixes of the IDs of the trees plan lowering makes, one per mode.
+const MODES: [&str; 6] = [
+    "_one_arm",
+    "_idle",
+    "_uncoordinated",
+    "_sequential",
+    "_synchronous",
+    "_handover",
+];
+
+/// Whether `node` moves an object held by both arms along one path.
+fn coordinated(node: &PlanNode) -> bool {
+    match node {
+        PlanNode::Leaf { id, .. } => NodeId::parse(id) == Some(NodeId::ExecCoordinatedTrajectory),
+        PlanNode::Call { tree, .. } => tree == "carry" || tree == "carry_to",
+        PlanNode::Sequence(_)
+        | PlanNode::Fallback(_)
+        | PlanNode::Parallel { .. }
+        | PlanNode::Retry { .. }
+        | PlanNode::Timeout { .. }
+        | PlanNode::SubTree(_) => false,
+    }
+}
+
+/// Whether a branch holds on: a `hold_until` call, or a `retry forever` of a `KeepGrasp`.
+fn holds_on(branch: &PlanNode) -> bool {
+    let keeps = |node: &PlanNode| matches!(node, PlanNode::Leaf { id, .. } if NodeId::parse(id) == Some(NodeId::KeepGrasp));
+    let holds = |node: &PlanNode| match node {
+        PlanNode::Call { tree, .. } => tree == "hold_until",
+        PlanNode::Retry {
+            attempts: None,
+            child,
+        } => match child.as_ref() {
+            PlanNode::Sequence(children) => children.first().is_some_and(keeps),
+            leaf @ PlanNode::Leaf { .. } => keeps(leaf),
+            PlanNode::Fallback(_)
+            | PlanNode::Parallel { .. }
+            | PlanNode::Retry { .. }
+            | PlanNode::Timeout { .. }
+            | PlanNode::SubTree(_)
+            | PlanNode::Call { .. } => false,
+        },
+        PlanNode::Retry { .. }
+        | PlanNode::Sequence(_)
+        | PlanNode::Fallback(_)
+        | PlanNode::Parallel { .. }
+        | PlanNode::Timeout { .. }
+        | PlanNode::SubTree(_)
+        | PlanNode::Leaf { .. } => false,
+    };
+    match branch {
+        PlanNode::Sequence(children) => children.iter().any(holds),
+        node @ (PlanNode::Call { .. } | PlanNode::Retry { .. }) => holds(node),
+        PlanNode::Fallback(_)
+        | PlanNode::Parallel { .. }
+        | PlanNode::Timeout { .. }
+        | PlanNode::SubTree(_)
+        | PlanNode::Leaf { .. } => false,
+    }
+}
+
+/// For each tree the main tree runs (its root a sequence of `run`s), the (arm, object) of the
+/// `Release` leaves that open the tree run after it: how plan lowering ends a handover, the
+/// giver letting go at the start of the next unit.
+fn let_go_after(plan: &Plan) -> Vec<(String, Vec<(String, String)>)> {
+    let Some(PlanNode::Sequence(runs)) = plan.trees.first().map(|tree| &tree.root) else {
+        return Vec::new();
+    };
+    let ids: Vec<&str> = runs
+        .iter()
+        .filter_map(|run| match run {
+            PlanNode::SubTree(id) => Some(id.as_str()),
+            PlanNode::Sequence(_)
+            | PlanNode::Fallback(_)
+            | PlanNode::Parallel { .. }
+            | PlanNode::Retry { .. }
+            | PlanNode::Timeout { .. }
+            | PlanNode::Call { .. }
+            | PlanNode::Leaf { .. } => None,
+        })
+        .collect();
+    let release = |node: &PlanNode| match node {
+        PlanNode::Leaf { id, ports, .. } if NodeId::parse(id) == Some(NodeId::Release) => {
+            let text = |name: &str| {
+                ports.iter().find_map(|(port, value)| match value {
+                    PortValue::Literal(text) if port == name => Some(text.clone()),
+                    PortValue::Literal(_) | PortValue::Key(_) => None,
+                })
+            };
+            Some((text(port::ARM)?, text(port::OBJECT)?))
+        }
+        PlanNode::Leaf { .. }
+        | PlanNode::Sequence(_)
+        | PlanNode::Fallback(_)
+        | PlanNode::Parallel { .. }
+        | PlanNode::Retry { .. }
+        | PlanNode::Timeout { .. }
+        | PlanNode::SubTree(_)
+        | PlanNode::Call { .. } => None,
+    };
+    ids.windows(2)
+        .map(|pair| {
+            let next = plan.trees.iter().find(|tree| tree.id == pair[1]);
+            let releases = match next.map(|tree| &tree.root) {
+                Some(PlanNode::Sequence(children)) => children.iter().map_while(release).collect(),
+                Some(root) => release(root).into_iter().collect(),
+                None => Vec::new(),
+            };
+            (pair[0].to_owned(), releases)
+        })
+        .collect()
+}
+
+/// `id` made an identifier: other characters become `_`, a leading digit (or nothing) gets a
+/// `_` before it.
+fn tree_name_of(id: &str) -> String {
+    let safe: String = id
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
+        .collect();
+    if safe.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_') {
+        safe
+    } else {
+        format!("_{safe}")
+    }
+}
+
 /// The syntax tree [`print`] lays out.
 pub fn to_ast(plan: &Plan, library: &Library) -> File {
     let mut printer = ToAst {
@@ -78,13 +274,19 @@ pub fn to_ast(plan: &Plan, library: &Library) -> File {
         has_calls: has_calls(plan),
         leaves: 0,
         objects: Vec::new(),
+        tree_names: tree_names(plan, library),
+        let_go_after: let_go_after(plan),
+        shapes: false,
     };
     let trees: Vec<Item> = plan
         .trees
         .iter()
         .map(|tree| {
+            let name = printer.tree_name(&tree.id);
             Item::Tree(Tree {
-                name: ident(&tree.id),
+                // The XML's ID when the name is another (`tree Unit_1 as "Unit 1"`).
+                id: (name != tree.id).then(|| to_word(&tree.id)),
+                name: ident(&name),
                 params: None,
                 body: printer.tree_body(&tree.id, &tree.root),
                 span: Span::default(),
@@ -169,9 +371,26 @@ struct ToAst<'l> {
     leaves: usize,
     /// Objects named, in order of first appearance.
     objects: Vec<String>,
+    /// Each tree's ID and the name it prints with ([`tree_names`]).
+    tree_names: Vec<(String, String)>,
+    /// Per tree the main tree runs, the (arm, object) releases the tree run after it opens
+    /// with ([`let_go_after`]).
+    let_go_after: Vec<(String, Vec<(String, String)>)>,
+    /// Whether the tree being printed is a program's own, whose nodes print as the blocks
+    /// their shapes read as ([`ToAst::shaped`]); a unit's nested nodes are its calls'.
+    shapes: bool,
 }
 
 impl ToAst<'_> {
+    /// The name tree `id` prints with (a tree the plan does not define: `id` made an
+    /// identifier, so the checker can say that it is unknown).
+    fn tree_name(&self, id: &str) -> String {
+        self.tree_names
+            .iter()
+            .find(|(tree, _)| tree == id)
+            .map_or_else(|| tree_name_of(id), |(_, name)| name.clone())
+    }
+
     /// The types of a node's arguments: the catalog's ports, a definition's parameters.
     fn arg_type(&self, node: &PlanNode, name: &str) -> Option<ParamType> {
         match node {
@@ -252,6 +471,23 @@ impl ToAst<'_> {
 
     fn tree_body(&mut self, id: &str, root: &PlanNode) -> Body {
         let mode = |suffix: &str| id.ends_with(suffix);
+        // A tree that is no unit of Duet's (a program's own): its shape says the blocks.
+        self.shapes = !MODES.iter().any(|suffix| mode(suffix));
+        if self.shapes {
+            return match root {
+                PlanNode::Sequence(children) => match self.shaped(root) {
+                    Some(block) => Body::Node(block),
+                    None => Body::Block(self.block(children, None)),
+                },
+                PlanNode::Fallback(_)
+                | PlanNode::Parallel { .. }
+                | PlanNode::Retry { .. }
+                | PlanNode::Timeout { .. }
+                | PlanNode::SubTree(_)
+                | PlanNode::Call { .. }
+                | PlanNode::Leaf { .. } => Body::Node(self.node(root, None)),
+            };
+        }
         match root {
             PlanNode::Sequence(children) => {
                 // A unit of one arm's nodes (an uncoordinated or sequential unit whose other
@@ -269,7 +505,7 @@ impl ToAst<'_> {
                     }));
                 }
                 if (mode("_synchronous") || mode("_handover"))
-                    && let Some((object, from, to)) = self.handover(children)
+                    && let Some((object, from, to)) = self.handover(id, children)
                 {
                     let body = self.block(children, Some(&to));
                     return Body::Node(node(NodeKind::Handover {
@@ -289,51 +525,10 @@ impl ToAst<'_> {
                 success: 2,
                 children,
             } if mode("_sequential") || mode("_uncoordinated") => {
-                if let [PlanNode::Sequence(first), PlanNode::Sequence(second)] = children.as_slice()
-                    && let (Some(a), Some(b)) =
-                        (self.single_arm(&children[0]), self.single_arm(&children[1]))
-                    && a != b
-                {
-                    let first_block = self.block(first, Some(&a));
-                    let second_block = self.block(second, Some(&b));
-                    let kind = if mode("_sequential") {
-                        NodeKind::Sequential {
-                            roles: vec![
-                                RoleBlock {
-                                    role: Role::Dominant,
-                                    arm: ident(&a),
-                                    body: first_block,
-                                    span: Span::default(),
-                                },
-                                RoleBlock {
-                                    role: Role::Reference,
-                                    arm: ident(&b),
-                                    body: second_block,
-                                    span: Span::default(),
-                                },
-                            ],
-                            braces: Span::default(),
-                        }
-                    } else {
-                        NodeKind::Uncoordinated {
-                            branches: vec![
-                                ArmBlock {
-                                    arm: ident(&a),
-                                    body: first_block,
-                                    span: Span::default(),
-                                },
-                                ArmBlock {
-                                    arm: ident(&b),
-                                    body: second_block,
-                                    span: Span::default(),
-                                },
-                            ],
-                            braces: Span::default(),
-                        }
-                    };
-                    return Body::Node(node(kind));
+                match self.arm_pair(children, mode("_sequential")) {
+                    Some(kind) => Body::Node(node(kind)),
+                    None => Body::Node(self.node(root, None)),
                 }
-                Body::Node(self.node(root, None))
             }
             PlanNode::Fallback(_)
             | PlanNode::Parallel { .. }
@@ -345,36 +540,166 @@ impl ToAst<'_> {
         }
     }
 
-    /// (object, giving arm, taking arm) when `children` read as a handover: the first is the
-    /// giver's `KeepGrasp` of the object, the taker grasps it, and every node names its arm.
-    fn handover(&self, children: &[PlanNode]) -> Option<(String, String, String)> {
-        let [PlanNode::Leaf { id, ports, .. }, ..] = children else {
+    /// The coordination block `node` reads as, outside any arm's block and a unit's tree
+    /// (whose ID says its mode): a sequence is a `handover` when the giver keeps its grasp
+    /// while the taker grasps, `one_arm` when every node is one arm's, `synchronous` when both
+    /// arms move one object on one path; a parallel of two arms' sequences is `sequential`
+    /// when the second arm holds until the first is done (`hold_until`, or a `retry forever`
+    /// of its `KeepGrasp`), else `uncoordinated`.
+    fn shaped(&mut self, plan_node: &PlanNode) -> Option<Node> {
+        match plan_node {
+            PlanNode::Sequence(children) => {
+                if let Some((object, from, to)) = self.handover("", children) {
+                    let body = self.block(children, Some(&to));
+                    return Some(node(NodeKind::Handover {
+                        object: to_word(&object),
+                        from: ident(&from),
+                        to: ident(&to),
+                        body,
+                    }));
+                }
+                if let Some(arm) = self.single_arm(plan_node) {
+                    let body = self.block(children, Some(&arm));
+                    return Some(node(NodeKind::OneArm {
+                        arm: ident(&arm),
+                        body,
+                    }));
+                }
+                let mut arms = Vec::new();
+                if self.collect_arms(plan_node, &mut arms) && children.iter().any(coordinated) {
+                    let body = self.block(children, None);
+                    return Some(node(NodeKind::Synchronous(body)));
+                }
+                None
+            }
+            PlanNode::Parallel {
+                success: 2,
+                children,
+            } => {
+                let holds = children.get(1).is_some_and(holds_on);
+                self.arm_pair(children, holds).map(node)
+            }
+            PlanNode::Parallel { .. }
+            | PlanNode::Fallback(_)
+            | PlanNode::Retry { .. }
+            | PlanNode::Timeout { .. }
+            | PlanNode::SubTree(_)
+            | PlanNode::Call { .. }
+            | PlanNode::Leaf { .. } => None,
+        }
+    }
+
+    /// Two sequences of one arm each, different arms, as `sequential` (the first dominant) or
+    /// `uncoordinated`.
+    fn arm_pair(&mut self, children: &[PlanNode], sequential: bool) -> Option<NodeKind> {
+        let [PlanNode::Sequence(first), PlanNode::Sequence(second)] = children else {
             return None;
         };
-        if NodeId::parse(id) != Some(NodeId::KeepGrasp) {
+        let (Some(a), Some(b)) = (self.single_arm(&children[0]), self.single_arm(&children[1]))
+        else {
+            return None;
+        };
+        if a == b {
             return None;
         }
+        let first_block = self.block(first, Some(&a));
+        let second_block = self.block(second, Some(&b));
+        Some(if sequential {
+            NodeKind::Sequential {
+                roles: vec![
+                    RoleBlock {
+                        role: Role::Dominant,
+                        arm: ident(&a),
+                        body: first_block,
+                        span: Span::default(),
+                    },
+                    RoleBlock {
+                        role: Role::Reference,
+                        arm: ident(&b),
+                        body: second_block,
+                        span: Span::default(),
+                    },
+                ],
+                braces: Span::default(),
+            }
+        } else {
+            NodeKind::Uncoordinated {
+                branches: vec![
+                    ArmBlock {
+                        arm: ident(&a),
+                        body: first_block,
+                        span: Span::default(),
+                    },
+                    ArmBlock {
+                        arm: ident(&b),
+                        body: second_block,
+                        span: Span::default(),
+                    },
+                ],
+                braces: Span::default(),
+            }
+        })
+    }
+
+    /// (object, giving arm, taking arm) when `children` read as a handover: every node names
+    /// its arm, one arm (the taker) grasps the object, and the other (the giver) does not:
+    /// it keeps its grasp of the object (`KeepGrasp`, before or after the taker's nodes, as
+    /// plan lowering orders the arms), or it does nothing in the block at all (it holds the
+    /// object from the unit before, and the unit run next opens with its release of it).
+    fn handover(&self, tree: &str, children: &[PlanNode]) -> Option<(String, String, String)> {
         let literal = |ports: &[(String, PortValue)], name: &str| {
             ports.iter().find_map(|(port, value)| match value {
                 PortValue::Literal(text) if port == name => Some(text.clone()),
                 PortValue::Literal(_) | PortValue::Key(_) => None,
             })
         };
-        let from = literal(ports, port::ARM)?;
-        let object = literal(ports, port::OBJECT)?;
-        let to = if from == "arm_x" { "arm_y" } else { "arm_x" };
-        let grasps = children.iter().any(|child| {
-            matches!(child, PlanNode::Leaf { id, ports, .. }
-                if NodeId::parse(id) == Some(NodeId::Grasp)
-                    && literal(ports, port::ARM).as_deref() == Some(to)
-                    && literal(ports, port::OBJECT).as_deref() == Some(object.as_str()))
-        });
+        // (node, arm, object) of each leaf of the block.
+        let leaves: Vec<(NodeId, String, String)> = children
+            .iter()
+            .filter_map(|child| match child {
+                PlanNode::Leaf { id, ports, .. } => Some((
+                    NodeId::parse(id)?,
+                    literal(ports, port::ARM)?,
+                    literal(ports, port::OBJECT)?,
+                )),
+                PlanNode::Sequence(_)
+                | PlanNode::Fallback(_)
+                | PlanNode::Parallel { .. }
+                | PlanNode::Retry { .. }
+                | PlanNode::Timeout { .. }
+                | PlanNode::SubTree(_)
+                | PlanNode::Call { .. } => None,
+            })
+            .collect();
         let mut arms = Vec::new();
         let complete = children
             .iter()
             .all(|child| self.collect_arms(child, &mut arms));
-        (grasps && complete && (from == "arm_x" || from == "arm_y"))
-            .then(|| (object, from, to.to_owned()))
+        if !complete {
+            return None;
+        }
+        let other = |arm: &str| match arm {
+            "arm_x" => Some("arm_y"),
+            "arm_y" => Some("arm_x"),
+            _ => None,
+        };
+        let has = |node: NodeId, arm: &str, object: &str| {
+            leaves
+                .iter()
+                .any(|(id, a, o)| *id == node && a == arm && o == object)
+        };
+        leaves.iter().find_map(|(id, to, object)| {
+            let from = other(to)?;
+            let lets_go = || {
+                self.let_go_after.iter().any(|(before, releases)| {
+                    before == tree && releases.iter().any(|(a, o)| a == from && o == object)
+                })
+            };
+            let gives = has(NodeId::KeepGrasp, from, object)
+                || (!arms.iter().any(|a| a == from) && lets_go());
+            (*id == NodeId::Grasp && gives && !has(NodeId::Grasp, from, object))
+                .then(|| (object.clone(), from.to_owned(), to.clone()))
+        })
     }
 
     fn block(&mut self, children: &[PlanNode], scope: Option<&str>) -> Block {
@@ -402,6 +727,12 @@ impl ToAst<'_> {
     }
 
     fn node(&mut self, plan_node: &PlanNode, scope: Option<&str>) -> Node {
+        if self.shapes
+            && scope.is_none()
+            && let Some(block) = self.shaped(plan_node)
+        {
+            return block;
+        }
         match plan_node {
             PlanNode::Sequence(children) => node(NodeKind::Sequence(self.block(children, scope))),
             PlanNode::Fallback(children) => node(NodeKind::Fallback(self.block(children, scope))),
@@ -430,7 +761,7 @@ impl ToAst<'_> {
                     body: self.decorated(child, scope),
                 })
             }
-            PlanNode::SubTree(id) => node(NodeKind::Run(ident(id))),
+            PlanNode::SubTree(id) => node(NodeKind::Run(ident(&self.tree_name(id)))),
             PlanNode::Call { tree, args } => {
                 let args = self.args(plan_node, args, scope);
                 node(NodeKind::Call(Call {
