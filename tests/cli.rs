@@ -114,12 +114,24 @@ fn inspect_every_test_input() {
 /// timestamp took 1.7 GB and the three-row file gave an internal error.
 #[test]
 fn hostile_recordings_get_located_errors_within_a_gigabyte() {
-    let inputs = recordings("tests/data/hostile");
+    let mut inputs = recordings("tests/data/hostile");
     assert!(
         inputs.len() >= 10,
         "the hostile corpus, found {}",
         inputs.len()
     );
+    // The largest case, 200 000 one-sample entities (7 MB), is written here rather than
+    // committed: it took 1.7 GB at 10 000 entities, and the reader 900 MB at 200 000.
+    let many = scratch_folder("hostile").join("bad_200000_entities.csv");
+    let mut text = String::from("time,entity,x,y,z,qx,qy,qz,qw\n");
+    for index in 0..200_000 {
+        text.push_str(&format!(
+            "{:.2},cup_{index},0.1,0.2,0.3,0,0,0,1\n",
+            index as f64 * 0.01
+        ));
+    }
+    std::fs::write(&many, text).expect("scratch file");
+    inputs.push(many.to_string_lossy().into_owned());
     let binary = env!("CARGO_BIN_EXE_duet");
     for input in &inputs {
         for command in ["inspect", "compile", "simulate"] {

@@ -206,7 +206,9 @@ impl Recording {
 const DUPLICATE_AGREEMENT: f64 = 1e-3;
 
 /// Samples in fixed-size chunks: growing never copies, and the memory held is the samples plus
-/// at most one chunk per entity (a doubling `Vec` would hold up to twice the samples).
+/// at most one chunk per entity (a doubling `Vec` would hold up to twice the samples). The
+/// first chunk grows as a `Vec` does, so that an entity seen once (thousands of them, when an
+/// exporter puts the frame number in the name) holds a few samples' memory, not a chunk's.
 #[derive(Debug, Default)]
 struct ChunkedSamples {
     chunks: Vec<Vec<(f64, Pose)>>,
@@ -219,7 +221,12 @@ impl ChunkedSamples {
         match self.chunks.last_mut() {
             Some(chunk) if chunk.len() < Self::CHUNK => chunk.push(sample),
             _ => {
-                let mut chunk = Vec::with_capacity(Self::CHUNK);
+                let capacity = if self.chunks.is_empty() {
+                    1
+                } else {
+                    Self::CHUNK
+                };
+                let mut chunk = Vec::with_capacity(capacity);
                 chunk.push(sample);
                 self.chunks.push(chunk);
             }
