@@ -1,6 +1,7 @@
 //! Speed of parsing and checking a long program: a generated plan of 10 000 lines (1 000 pick
 //! and place units, each reaching, grasping, carrying and releasing, a subtree per unit) must
-//! parse and check in well under a second.
+//! parse and check in well under a second; its expanded plan (as an XML import reads it) folds
+//! back into its calls and prints in about as long.
 //!
 //! `cargo bench -p duet-dsl --bench check`
 
@@ -40,6 +41,18 @@ fn check(c: &mut Criterion) {
     });
     group.bench_function(format!("format_{lines}_lines"), |b| {
         b.iter(|| duet_dsl::format("bench.duet", black_box(&text)))
+    });
+    // The same plan read back from its XML: every call expanded, folded back into calls and
+    // printed (`duet compile plan.xml --emit dsl`, after the import).
+    let checked = duet_dsl::check("bench.duet", &text, &mut duet_dsl::NoImports).expect("checks");
+    let expanded = checked.plan().clone();
+    let folded = duet_dsl::fold(expanded.clone(), duet_dsl::Library::prelude());
+    assert_eq!(&folded, checked.plan_with_calls(), "every call folds back");
+    group.bench_function(format!("fold_print_{lines}_lines"), |b| {
+        b.iter(|| {
+            let folded = duet_dsl::fold(black_box(expanded.clone()), duet_dsl::Library::prelude());
+            duet_dsl::print(&folded)
+        })
     });
     group.finish();
 }

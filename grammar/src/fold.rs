@@ -22,6 +22,7 @@
 //! Between definitions that match the same node, the program's own come before the prelude's,
 //! and the outermost match wins (a `pick` that calls `reach` folds as `pick`).
 
+use std::cell::RefCell;
 use std::collections::{BTreeMap, BTreeSet};
 
 use duet_ir::{Plan, PlanNode, PlanTree, PortValue, leaf_name};
@@ -56,8 +57,7 @@ pub fn fold(mut plan: Plan, library: &Library) -> Plan {
         return blank_default_names(plan);
     }
     let folder = Folder {
-        library,
-        trees: &trees,
+        expander: RefCell::new(Lowerer::expander(library, trees.clone())),
         patterns,
     };
     let mut count = 0;
@@ -149,8 +149,9 @@ fn uses(node: &PlanNode, text: &str) -> bool {
 }
 
 struct Folder<'l> {
-    library: &'l Library,
-    trees: &'l BTreeSet<String>,
+    /// Expands the candidate calls: one for the whole plan, so that a plan of many trees and
+    /// many shapes costs the sum of them, not their product.
+    expander: RefCell<Lowerer<'l>>,
     patterns: Vec<Pattern<'l>>,
 }
 
@@ -222,7 +223,7 @@ impl Folder<'_> {
             tree: pattern.def.name.clone(),
             args,
         };
-        let mut expanded = self.library.expand_node(call.clone(), self.trees).ok()?;
+        let mut expanded = self.expander.borrow_mut().expand_node(call.clone()).ok()?;
         let mut count = start;
         name_from(&mut expanded, &mut count);
         (expanded == *node).then_some(call)
@@ -377,8 +378,7 @@ fn forget_stale_names(node: &mut PlanNode) {
 /// The plan with each leaf's name removed where it is the default one (nothing folded).
 fn blank_default_names(plan: Plan) -> Plan {
     let folder = Folder {
-        library: Library::prelude(),
-        trees: &BTreeSet::new(),
+        expander: RefCell::new(Lowerer::expander(Library::prelude(), BTreeSet::new())),
         patterns: Vec::new(),
     };
     let mut count = 0;

@@ -103,17 +103,21 @@ impl Library {
     }
 }
 
-impl Library {
-    /// Expands the calls of one node as [`Library::expand`] does in a plan whose trees are
-    /// `trees`, its leaves left unnamed (for `fold`, which names them where they stand).
-    pub(crate) fn expand_node(
-        &self,
-        node: PlanNode,
-        trees: &BTreeSet<String>,
-    ) -> Result<PlanNode, ExpandError> {
-        let mut lowerer = Lowerer::new(self, trees.clone(), None, true);
+impl<'l> Lowerer<'l> {
+    /// A lowerer that expands calls of `library` as [`Library::expand`] does in a plan whose
+    /// trees are `trees` ([`Lowerer::expand_node`], for `fold`).
+    pub(crate) fn expander(library: &'l Library, trees: BTreeSet<String>) -> Lowerer<'l> {
+        let mut lowerer = Lowerer::new(library, trees, None, true);
         lowerer.quiet = true;
-        lowerer.expand_ir(node, &mut Vec::new())
+        lowerer
+    }
+
+    /// Expands the calls of one node, its leaves left unnamed (`fold` names them where they
+    /// stand).
+    pub(crate) fn expand_node(&mut self, node: PlanNode) -> Result<PlanNode, ExpandError> {
+        self.spans.clear();
+        self.diagnostics.clear();
+        self.expand_ir(node, &mut Vec::new())
     }
 }
 

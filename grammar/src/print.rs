@@ -18,6 +18,8 @@
 //! - A tree whose ID is no identifier (`Unit 1`, from Groot2) prints under one, with its ID:
 //!   `tree Unit_1 as "Unit 1"`.
 
+use std::collections::{BTreeMap, BTreeSet};
+
 use duet_ir::{Plan, PlanNode, PortValue, leaf_name};
 use duet_stdlib::catalog::{self, NodeId, PortType, port};
 
@@ -110,17 +112,18 @@ fn is_tree_name(text: &str) -> bool {
 /// the name is no other tree's, node's or definition's: the same plan always gets the same
 /// names, no two trees one name, and every `run` of the tree the new one. Such a tree prints
 /// with its ID (`tree Unit_1 as "Unit 1"`), so the program gives back the same plan.
-fn tree_names(plan: &Plan, library: &Library) -> Vec<(String, String)> {
+fn tree_names(plan: &Plan, library: &Library) -> BTreeMap<String, String> {
     let taken_by_others = |name: &str| {
         catalog::node(name).is_some() || library.names().any(|defined| defined == name)
     };
     let keeps = |id: &str| is_tree_name(id) && !taken_by_others(id);
-    let mut taken: std::collections::BTreeSet<String> = plan
+    let mut taken: BTreeSet<String> = plan
         .trees
         .iter()
         .filter(|tree| keeps(&tree.id))
         .map(|tree| tree.id.clone())
         .collect();
+    let mut next: BTreeMap<String, usize> = BTreeMap::new();
     plan.trees
         .iter()
         .map(|tree| {
@@ -129,10 +132,11 @@ fn tree_names(plan: &Plan, library: &Library) -> Vec<(String, String)> {
             }
             let base = tree_name_of(&tree.id);
             let mut name = base.clone();
-            let mut n = 2;
+            // Each base counts on from where it stopped: many IDs with one base cost linear time.
+            let n = next.entry(base.clone()).or_insert(2);
             while taken.contains(&name) || taken_by_others(&name) {
                 name = format!("{base}_{n}");
-                n += 1;
+                *n += 1;
             }
             taken.insert(name.clone());
             (tree.id.clone(), name)
@@ -204,10 +208,15 @@ fn holds_on(branch: &PlanNode) -> bool {
 /// For each tree the main tree runs (its root a sequence of `run`s), the (arm, object) of the
 /// `Release` leaves that open the tree run after it: how plan lowering ends a handover, the
 /// giver letting go at the start of the next unit.
-fn let_go_after(plan: &Plan) -> Vec<(String, Vec<(String, String)>)> {
+fn let_go_after(plan: &Plan) -> BTreeMap<String, Vec<(String, String)>> {
     let Some(PlanNode::Sequence(runs)) = plan.trees.first().map(|tree| &tree.root) else {
-        return Vec::new();
+        return BTreeMap::new();
     };
+    let roots: BTreeMap<&str, &PlanNode> = plan
+        .trees
+        .iter()
+        .map(|tree| (tree.id.as_str(), &tree.root))
+        .collect();
     let ids: Vec<&str> = runs
         .iter()
         .filter_map(|run| match run {
@@ -242,15 +251,21 @@ fn let_go_after(plan: &Plan) -> Vec<(String, Vec<(String, String)>)> {
     };
     ids.windows(2)
         .map(|pair| {
-            let next = plan.trees.iter().find(|tree| tree.id == pair[1]);
-            let releases = match next.map(|tree| &tree.root) {
+            let releases = match roots.get(pair[1]).copied() {
                 Some(PlanNode::Sequence(children)) => children.iter().map_while(release).collect(),
                 Some(root) => release(root).into_iter().collect(),
                 None => Vec::new(),
             };
-            (pair[0].to_owned(), releases)
+            (pair[0], releases)
         })
-        .collect()
+        .fold(BTreeMap::new(), |mut after, (tree, releases)| {
+            // A tree run twice: what follows either run.
+            after
+                .entry(tree.to_owned())
+                .or_insert_with(Vec::new)
+                .extend(releases);
+            after
+        })
 }
 
 /// `id` made an identifier: other characters become `_`, a leading digit (or nothing) gets a
@@ -372,10 +387,10 @@ struct ToAst<'l> {
     /// Objects named, in order of first appearance.
     objects: Vec<String>,
     /// Each tree's ID and the name it prints with ([`tree_names`]).
-    tree_names: Vec<(String, String)>,
+    tree_names: BTreeMap<String, String>,
     /// Per tree the main tree runs, the (arm, object) releases the tree run after it opens
     /// with ([`let_go_after`]).
-    let_go_after: Vec<(String, Vec<(String, String)>)>,
+    let_go_after: BTreeMap<String, Vec<(String, String)>>,
     /// Whether the tree being printed is a program's own, whose nodes print as the blocks
     /// their shapes read as ([`ToAst::shaped`]); a unit's nested nodes are its calls'.
     shapes: bool,
@@ -386,9 +401,8 @@ impl ToAst<'_> {
     /// identifier, so the checker can say that it is unknown).
     fn tree_name(&self, id: &str) -> String {
         self.tree_names
-            .iter()
-            .find(|(tree, _)| tree == id)
-            .map_or_else(|| tree_name_of(id), |(_, name)| name.clone())
+            .get(id)
+            .map_or_else(|| tree_name_of(id), Clone::clone)
     }
 
     /// The types of a node's arguments: the catalog's ports, a definition's parameters.
@@ -691,9 +705,9 @@ impl ToAst<'_> {
         leaves.iter().find_map(|(id, to, object)| {
             let from = other(to)?;
             let lets_go = || {
-                self.let_go_after.iter().any(|(before, releases)| {
-                    before == tree && releases.iter().any(|(a, o)| a == from && o == object)
-                })
+                self.let_go_after
+                    .get(tree)
+                    .is_some_and(|releases| releases.iter().any(|(a, o)| a == from && o == object))
             };
             let gives = has(NodeId::KeepGrasp, from, object)
                 || (!arms.iter().any(|a| a == from) && lets_go());
