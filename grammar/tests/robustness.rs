@@ -1,7 +1,8 @@
 //! What the fuzz target (`tests/fuzz/fuzz_targets/dsl.rs`) checks, on stable and on every
 //! run: every prefix of every corpus file, and seeded mutations of them, parse and check to a
 //! plan or to diagnostics without a panic; formatting them is a fixpoint; a program that
-//! checks prints back to the same plan. Long inputs take linear time.
+//! checks prints back to the same plan, and so does its plan folded back into calls. Long
+//! inputs take linear time.
 
 // The tests read their data files; the crate itself does no IO.
 #![allow(clippy::disallowed_methods, clippy::expect_used, clippy::unwrap_used)]
@@ -45,6 +46,14 @@ fn exercise(text: &str) {
                 Some(checked.plan()),
                 "{text}\n{printed}"
             );
+            // Folded back into the prelude's calls (as an XML import is), it prints as a
+            // program of the same plan, its stale default names renumbered.
+            let folded = duet_dsl::fold(checked.plan().clone(), duet_dsl::Library::prelude());
+            let expanded = duet_dsl::expand(folded.clone()).expect("a folded plan expands");
+            let printed = duet_dsl::print(&folded);
+            let again = duet_dsl::check("folded.duet", &printed, &mut duet_dsl::NoImports)
+                .map(|checked| checked.into_plan());
+            assert_eq!(again.ok(), Some(expanded), "{text}\n{printed}");
         }
         Err(report) => {
             assert!(!report.render().is_empty());

@@ -1,5 +1,6 @@
 //! Fuzzes the task DSL: any text parses and checks to a plan or to diagnostics, and formats
-//! and prints without a panic; a program that checks prints back to the same plan.
+//! and prints without a panic; a program that checks prints back to the same plan, and so
+//! does its plan folded back into calls.
 #![no_main]
 
 libfuzzer_sys::fuzz_target!(|data: &[u8]| {
@@ -16,6 +17,14 @@ libfuzzer_sys::fuzz_target!(|data: &[u8]| {
             let again = duet_dsl::check("printed.duet", &printed, &mut duet_dsl::NoImports)
                 .map(|checked| checked.into_plan());
             assert_eq!(again.ok().as_ref(), Some(checked.plan()));
+            // Folded back into the prelude's calls (as an XML import is), it prints as a
+            // program of the same plan, its stale default names renumbered.
+            let folded = duet_dsl::fold(checked.plan().clone(), duet_dsl::Library::prelude());
+            let expanded = duet_dsl::expand(folded.clone()).expect("a folded plan expands");
+            let printed = duet_dsl::print(&folded);
+            let again = duet_dsl::check("folded.duet", &printed, &mut duet_dsl::NoImports)
+                .map(|checked| checked.into_plan());
+            assert_eq!(again.ok(), Some(expanded));
         }
         Err(report) => {
             let _ = report.render();
