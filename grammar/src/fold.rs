@@ -13,8 +13,8 @@
 //! printed program writes `as …` only for a name someone gave. A name of the default form
 //! numbered for another place (a node was added or removed before it in Groot2) is taken for
 //! a default name too, and the leaf renumbered: otherwise one edit would keep every shape
-//! after it from folding. A whole-plan check ends it:
-//! the folded plan expands to the plan given, or the plan is given back unfolded.
+//! after it from folding. A whole-plan check ends it: the folded plan expands to the plan
+//! given (named, stale names renumbered), or that plan is given back unfolded.
 //!
 //! What is never folded: a definition whose body is a single catalog leaf or `run` (an alias:
 //! every such leaf would become a call), one with a parameter its body does not use (its
