@@ -139,6 +139,8 @@ pub enum Code {
     NeedsDemonstration,
     /// A replica that did not reproduce the demonstration.
     ReplicaFailed,
+    /// A simulation engine that this build of Duet does not have, or that cannot start.
+    EngineUnavailable,
     /// A bug of Duet: a pass produced IR its validator rejects.
     Internal,
 }
@@ -178,6 +180,7 @@ impl Code {
             Code::DuplicateName => "duplicate-name",
             Code::NeedsDemonstration => "needs-demonstration",
             Code::ReplicaFailed => "replica-failed",
+            Code::EngineUnavailable => "engine-unavailable",
             Code::Internal => "internal",
         }
     }

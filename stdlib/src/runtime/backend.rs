@@ -44,6 +44,35 @@ pub trait ArmBackend: Send {
 
     /// Stops the arm and the gripper now.
     fn stop(&mut self) -> Result<(), BackendError>;
+
+    /// [`ArmBackend::follow`] with the arm's clock at the motion's start (s): a simulated world
+    /// that runs both arms in one model needs to know when each command begins, since the
+    /// runtime plans the two arms' branches of a parallel node one after the other. Real arms
+    /// and [`SimArm`] execute at once and ignore it.
+    fn follow_at(&mut self, start_s: f64, motion: &JointMotion) -> Result<(), BackendError> {
+        let _ = start_s;
+        self.follow(motion)
+    }
+
+    /// [`ArmBackend::grasp`] with the arm's clock at its start (s); see
+    /// [`ArmBackend::follow_at`].
+    fn grasp_at(
+        &mut self,
+        start_s: f64,
+        width_m: f64,
+        speed_mps: f64,
+        force_n: f64,
+    ) -> Result<bool, BackendError> {
+        let _ = start_s;
+        self.grasp(width_m, speed_mps, force_n)
+    }
+
+    /// [`ArmBackend::open`] with the arm's clock at its start (s); see
+    /// [`ArmBackend::follow_at`].
+    fn open_at(&mut self, start_s: f64, width_m: f64, speed_mps: f64) -> Result<(), BackendError> {
+        let _ = start_s;
+        self.open(width_m, speed_mps)
+    }
 }
 
 /// The simulated arm: exact, instantaneous, deterministic. It keeps its configuration and

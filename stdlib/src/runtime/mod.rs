@@ -17,6 +17,8 @@
 //! - [`world`]: [`Robots`], [`Object`], [`Config`], the log and the [`Summary`].
 //! - [`nodes`]: the [`Runtime`] and its node methods.
 //! - `franka` (feature `franka`): the real arms.
+//! - [`mujoco`]: the scene as a MuJoCo model, and (feature `mujoco`) the physics engine behind
+//!   the arm backends.
 //!
 //! Time: each arm has its own clock, advanced by its motions and gripper actions; a carry
 //! starts both arms together at the later clock. A plan's parallel node therefore needs no
@@ -27,6 +29,7 @@
 pub mod backend;
 #[cfg(feature = "franka")]
 pub mod franka;
+pub mod mujoco;
 pub mod nodes;
 pub mod panda;
 pub mod pose;
@@ -39,7 +42,7 @@ pub use nodes::{Blackboard, Runtime};
 pub use panda::{HOME, Joints, Limits};
 pub use pose::{Pose, PoseError, parse_pose, pose_text};
 pub use safety::{Reason, SafetyStop};
-pub use world::{Config, LogEntry, Object, Outcome, Robots, Summary};
+pub use world::{Config, GraspRecord, LogEntry, Object, Outcome, Robots, Summary};
 
 /// One of the two arms.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]

@@ -30,7 +30,7 @@ use super::panda::{self, Joints};
 use super::pose::{Pose, parse_pose, position_error, rotation_error};
 use super::safety::{Reason, SafetyStop, closest_approach};
 use super::trajectory::{self, CarryArm, JointMotion, Peak, Planned, Quantity};
-use super::world::{Config, LogEntry, Object, Outcome, Robots, Summary};
+use super::world::{Config, GraspRecord, LogEntry, Object, Outcome, Robots, Summary};
 use super::{Arm, Status};
 use crate::catalog::{NodeId, port};
 
@@ -70,6 +70,7 @@ pub struct Runtime {
     log: Vec<LogEntry>,
     stop: Option<SafetyStop>,
     closest_m: Option<f64>,
+    grasps: Vec<GraspRecord>,
 }
 
 impl Runtime {
@@ -96,6 +97,7 @@ impl Runtime {
             log: Vec::new(),
             stop: None,
             closest_m: None,
+            grasps: Vec::new(),
         }
     }
 
@@ -265,6 +267,7 @@ impl Runtime {
             closest_arms_m: self.closest_m,
             log: self.log.clone(),
             stop: self.stop.clone(),
+            grasps: self.grasps.clone(),
         }
     }
 
@@ -441,18 +444,31 @@ impl Runtime {
             let speed = runtime.config.gripper_speed_mps;
             if !runtime.config.dry_run {
                 let grasped = runtime.backends[arm.index()]
-                    .grasp(found.width_m, speed, force_n)
+                    .grasp_at(
+                        runtime.arms[arm.index()].clock_s,
+                        found.width_m,
+                        speed,
+                        force_n,
+                    )
                     .map_err(|error| stop(Reason::Backend(error.0)))?;
                 if !grasped {
                     return Ok((Status::Failure, "the gripper closed on nothing".into()));
                 }
             }
             let state = &mut runtime.arms[arm.index()];
+            let at_s = state.clock_s;
             state.clock_s += gripper_time(state.width_m, found.width_m, speed);
             state.width_m = found.width_m;
             state.held = Some(Held {
                 object: object.to_owned(),
                 offset: tcp.inverse() * found.pose,
+            });
+            runtime.grasps.push(GraspRecord {
+                arm,
+                object: object.to_owned(),
+                at_s,
+                tcp_in_object: found.pose.inverse() * tcp,
+                width_m: found.width_m,
             });
             Ok((Status::Success, format!("{force_n} N, offset frozen")))
         })
@@ -472,7 +488,7 @@ impl Runtime {
             let speed = runtime.config.gripper_speed_mps;
             if !runtime.config.dry_run {
                 runtime.backends[arm.index()]
-                    .open(open, speed)
+                    .open_at(runtime.arms[arm.index()].clock_s, open, speed)
                     .map_err(|error| SafetyStop {
                         node: node.to_owned(),
                         arm: Some(arm),
@@ -898,7 +914,7 @@ impl Runtime {
             let motion = &segment.motions[0];
             if !self.config.dry_run {
                 self.backends[index]
-                    .follow(motion)
+                    .follow_at(self.arms[index].clock_s + duration, motion)
                     .map_err(|error| stop(Reason::Backend(error.0)))?;
             }
             duration += motion.duration_s();
@@ -1008,6 +1024,7 @@ impl Runtime {
         )
         .map_err(|error| SafetyStop::from_plan(node, &[arm_a, arm_b], error))?;
         self.check_distance(node, &[arm_a, arm_b], &planned)?;
+        let start = self.arms[0].clock_s.max(self.arms[1].clock_s);
         if !self.config.dry_run {
             let [x, y] = &mut self.backends;
             let (motion_x, motion_y) = if arm_a == Arm::X {
@@ -1015,7 +1032,8 @@ impl Runtime {
             } else {
                 (&planned.motions[1], &planned.motions[0])
             };
-            let (result_x, result_y) = follow_both(x.as_mut(), y.as_mut(), motion_x, motion_y);
+            let (result_x, result_y) =
+                follow_both(x.as_mut(), y.as_mut(), start, motion_x, motion_y);
             for (arm, result) in [(Arm::X, result_x), (Arm::Y, result_y)] {
                 result.map_err(|error| SafetyStop {
                     node: node.to_owned(),
@@ -1024,7 +1042,6 @@ impl Runtime {
                 })?;
             }
         }
-        let start = self.arms[0].clock_s.max(self.arms[1].clock_s);
         let duration = planned.motions[0].duration_s();
         for (slot, arm) in [arm_a, arm_b].into_iter().enumerate() {
             let state = &mut self.arms[arm.index()];
@@ -1061,16 +1078,18 @@ fn gripper_time(from_m: f64, to_m: f64, speed_mps: f64) -> f64 {
     }
 }
 
-/// Runs the two arms' motions at the same time, one control loop per arm on its own thread.
+/// Runs the two arms' motions at the same time (both from `start_s` on the arms' clocks), one
+/// control loop per arm on its own thread.
 fn follow_both(
     x: &mut dyn ArmBackend,
     y: &mut dyn ArmBackend,
+    start_s: f64,
     motion_x: &JointMotion,
     motion_y: &JointMotion,
 ) -> (Result<(), BackendError>, Result<(), BackendError>) {
     std::thread::scope(|scope| {
-        let handle = scope.spawn(move || x.follow(motion_x));
-        let result_y = y.follow(motion_y);
+        let handle = scope.spawn(move || x.follow_at(start_s, motion_x));
+        let result_y = y.follow_at(start_s, motion_y);
         let result_x = handle
             .join()
             .unwrap_or_else(|_| Err(BackendError("arm_x's control thread panicked".into())));

@@ -35,8 +35,9 @@ pub const HOME: Joints = [
     FRAC_PI_4,
 ];
 
-/// Modified DH parameters (a_{i-1}, d_i, alpha_{i-1}) of joints 1–7 (m, m, rad).
-const DH: [(f64, f64, f64); 7] = [
+/// Modified DH parameters (a_{i-1}, d_i, alpha_{i-1}) of joints 1–7 (m, m, rad): the one table
+/// that the forward kinematics and the MuJoCo model (`mujoco::mjcf`) are written from.
+pub const DH: [(f64, f64, f64); 7] = [
     (0.0, 0.333, 0.0),
     (0.0, 0.0, -FRAC_PI_2),
     (0.0, 0.316, FRAC_PI_2),

@@ -160,6 +160,22 @@ pub struct LogEntry {
     pub note: String,
 }
 
+/// A grasp that closed: which arm, on what, when, and where the TCP was in the object's frame
+/// (what a physics model needs to size an object the world knows no shape of).
+#[derive(Debug, Clone, PartialEq)]
+pub struct GraspRecord {
+    /// The arm that grasped.
+    pub arm: Arm,
+    /// The object it grasped.
+    pub object: String,
+    /// The arm's clock at the grasp (s).
+    pub at_s: f64,
+    /// The TCP's pose in the object's frame at the grasp.
+    pub tcp_in_object: Pose,
+    /// How wide the gripper closed (m).
+    pub width_m: f64,
+}
+
 /// What a run leaves.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Summary {
@@ -175,4 +191,6 @@ pub struct Summary {
     pub log: Vec<LogEntry>,
     /// The safety stop, if there was one.
     pub stop: Option<SafetyStop>,
+    /// Every grasp that closed, in order.
+    pub grasps: Vec<GraspRecord>,
 }
