@@ -849,8 +849,15 @@ fn a_plan_file_simulates_in_the_world_of_a_demonstration() {
     let program_text = program.to_string_lossy().into_owned();
     let made = duet(&["compile", demo, "--emit", "dsl", "-o", &program_text]);
     assert_eq!(made.status, 0, "{}", made.stderr);
-    let direct = duet(&["simulate", demo]);
-    let from_dsl = duet(&["simulate", &program_text, "--demo", demo]);
+    let direct = duet(&["simulate", demo, "--engine", "kinematic"]);
+    let from_dsl = duet(&[
+        "simulate",
+        &program_text,
+        "--demo",
+        demo,
+        "--engine",
+        "kinematic",
+    ]);
     assert_eq!(direct.status, 0, "{}", direct.stderr);
     assert_eq!(from_dsl.status, direct.status, "{}", from_dsl.stderr);
     assert_eq!(from_dsl.stdout, direct.stdout);

@@ -708,7 +708,7 @@ fn duet_simulate_prints_the_replica_and_fails_with_its_cause() {
             stdout,
             stderr,
             ..
-        } = duet(&["simulate", demo]);
+        } = duet(&["simulate", demo, "--engine", "kinematic"]);
         let errors: Vec<&str> = stderr
             .lines()
             .filter(|line| line.starts_with("error:"))
@@ -716,7 +716,7 @@ fn duet_simulate_prints_the_replica_and_fails_with_its_cause() {
         insta::assert_snapshot!(
             format!("simulate_{}", snapshot_name(demo)),
             format!(
-                "$ duet simulate {demo}\nstatus {status}\n{stdout}{}",
+                "$ duet simulate {demo} --engine kinematic\nstatus {status}\n{stdout}{}",
                 errors.join("\n")
             )
         );
@@ -775,7 +775,7 @@ fn a_carry_together_onto_an_untracked_surface_is_put_down_by_both_arms() {
             );
             let releases = dsl.stdout.matches("Release(").count();
             assert_eq!(releases, 2, "{label}: both arms let go:\n{}", dsl.stdout);
-            let run = duet(&["simulate", &untracked]);
+            let run = duet(&["simulate", &untracked, "--engine", "kinematic"]);
             assert_eq!(run.status, 0, "{label}: {}{}", run.stdout, run.stderr);
             assert!(
                 run.stdout.contains("replica succeeded"),
@@ -812,7 +812,7 @@ fn takes_cut_mid_hold_compile_with_a_warning_and_replicate() {
                 "{scenario} {seed}: {}",
                 compiled.stderr
             );
-            let run = duet(&["simulate", &recording]);
+            let run = duet(&["simulate", &recording, "--engine", "kinematic"]);
             assert_eq!(
                 run.status, 0,
                 "{scenario} {seed}: {}{}",

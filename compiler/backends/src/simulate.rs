@@ -21,11 +21,18 @@
 //!   demonstration's final pose is smoothed over its last [`REST_WINDOW_S`] (median position,
 //!   mean orientation): on markerless recordings even untouched objects jitter by 2 cm and 5°
 //!   between single samples.
+//! - Engines ([`Engine`]): the kinematic world above, where a grasped object follows the
+//!   gripper by construction, or (feature `mujoco`) [`run_mujoco`]: the same interpreter on the
+//!   same runtime, whose two arm backends drive two Pandas in one MuJoCo simulation, where
+//!   grasps hold by friction alone. The physics verdict ([`check_physics`]) adds its rules to
+//!   the replica check: nothing dropped, the arms never touch, no link but a finger touches an
+//!   object, nothing deeper than 5 mm in the table; the final poses are physics'.
 
 use std::collections::BTreeMap;
 
 use duet_ir::{InteractionKind, Node, PlanNode, SampledRecording, SceneGraphs};
 use duet_stdlib::execution::{Cx, Run, Tick, World};
+use duet_stdlib::runtime::mujoco::{PhysicsOutcome, Rule};
 use duet_stdlib::runtime::pose::{position_error, rotation_error};
 use duet_stdlib::runtime::{
     Config, Object, Pose, Robots, SafetyStop, Status, parse_pose, pose_text,
@@ -90,16 +97,94 @@ pub fn world(sampled: &SampledRecording, scene: &SceneGraphs, robots: &duet_ir::
     }
 }
 
+/// Which world judges a plan.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Engine {
+    /// The runtime's own kinematic world: arms follow their trajectories exactly, a grasped
+    /// object follows the gripper by construction.
+    Kinematic,
+    /// Two Pandas in MuJoCo (feature `mujoco`): grasps hold by friction alone.
+    Mujoco,
+}
+
+impl Engine {
+    /// Its name on the command line.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Engine::Kinematic => "kinematic",
+            Engine::Mujoco => "mujoco",
+        }
+    }
+
+    /// Whether this build has it.
+    pub fn available(self) -> bool {
+        match self {
+            Engine::Kinematic => true,
+            Engine::Mujoco => cfg!(feature = "mujoco"),
+        }
+    }
+
+    /// The engine `duet simulate` uses without `--engine`: MuJoCo where this build has it.
+    pub fn default_engine() -> Engine {
+        if Engine::Mujoco.available() {
+            Engine::Mujoco
+        } else {
+            Engine::Kinematic
+        }
+    }
+}
+
+/// What to install to get the MuJoCo engine, for the error of a build without it.
+pub const MUJOCO_SETUP: &str = "this duet was built without MuJoCo; to simulate in MuJoCo, install the library and build with it: `python3 -m venv .venv && .venv/bin/pip install mujoco==3.17.0`, `ln -s libmujoco.so.3.17.0 .venv/lib/python3.11/site-packages/mujoco/libmujoco.so`, `export MUJOCO_DYNAMIC_LINK_DIR=$PWD/.venv/lib/python3.11/site-packages/mujoco LD_LIBRARY_PATH=$PWD/.venv/lib/python3.11/site-packages/mujoco`, then `cargo build --release --features mujoco` (or `--engine kinematic`)";
+
 /// Runs `plan` in `world` on two simulated arms with `config` (its `dry_run` decides nothing
 /// here: the simulated arms only follow the model).
 pub fn run(plan: &ValidPlan, world: &World, config: Config) -> Run {
-    let mut cx = Cx::simulated(world, config);
+    interpret(plan, Cx::simulated(world, config))
+}
+
+/// The one interpreter: runs the plan's main tree in `cx`, whatever arms it has.
+fn interpret(plan: &ValidPlan, mut cx: Cx) -> Run {
     let trees = &plan.plan().trees;
     let result = match trees.first() {
         Some(main) => tree(&mut cx, trees, main),
         None => Ok(Status::Success),
     };
     cx.finish(result)
+}
+
+/// Runs `plan` in `world` on two Pandas in MuJoCo: the same interpreter and runtime as [`run`],
+/// with the arms' commands executed by physics (`config.dry_run` is ignored: the arms are
+/// commanded). Objects are boxes estimated from the grasps of a kinematic run of the same plan
+/// (see `duet_stdlib::runtime::mujoco::estimate_shapes`), on a table at
+/// `mujoco::table_height`. The run's summary then holds physics' final object poses.
+#[cfg(feature = "mujoco")]
+pub fn run_mujoco(
+    plan: &ValidPlan,
+    world: &World,
+    config: Config,
+) -> Result<(Run, PhysicsOutcome), String> {
+    use duet_stdlib::runtime::Runtime;
+    use duet_stdlib::runtime::mujoco::{engine::MujocoWorld, estimate_shapes, mjcf, table_height};
+    let kinematic = run(plan, world, config);
+    let table = table_height(&world.robots, &world.objects);
+    let shapes = estimate_shapes(&world.objects, &kinematic.summary.grasps, table);
+    let scene = mjcf::scene(&world.robots, &world.objects, &shapes, table);
+    let (physics, backends) = MujocoWorld::shared(&scene)?;
+    let config = Config {
+        dry_run: false,
+        ..config
+    };
+    let runtime = Runtime::new(world.robots, config, backends).map_err(|stop| stop.to_string())?;
+    let mut run = interpret(plan, Cx::new(runtime, world));
+    let outcome = physics
+        .lock()
+        .map_err(|_| "the MuJoCo world's lock is poisoned".to_owned())?
+        .finish(run.summary.robot_time_s);
+    for (name, pose) in &outcome.objects {
+        run.summary.objects.insert(name.clone(), *pose);
+    }
+    Ok((run, outcome))
 }
 
 fn tree(cx: &mut Cx, trees: &[duet_ir::PlanTree], tree: &duet_ir::PlanTree) -> Tick {
@@ -208,14 +293,39 @@ pub struct HumanTime {
 /// The replica check of one simulated plan.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Replica {
+    /// The engine that judged it.
+    pub engine: Engine,
     /// The run.
     pub run: Run,
     /// Every manipulated object, in entity order.
     pub objects: Vec<ObjectCheck>,
     /// The human's time.
     pub human: HumanTime,
+    /// Physics' rules broken, each with the node its arm was running (MuJoCo only).
+    pub contacts: Vec<BrokenRule>,
+    /// What physics ran (MuJoCo only).
+    pub physics: Option<PhysicsOutcome>,
     /// Why the replica fails, one line per cause; empty when it succeeds.
     pub failures: Vec<String>,
+}
+
+/// A rule of physics that a replica broke.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BrokenRule {
+    /// The rule.
+    pub rule: Rule,
+    /// What touched what.
+    pub what: String,
+    /// When it first and last happened (s, robot time).
+    pub first_s: f64,
+    /// See `first_s`.
+    pub last_s: f64,
+    /// The deepest penetration (m).
+    pub depth_m: f64,
+    /// The arm concerned and the node it was running when it first happened.
+    pub arm: Option<duet_stdlib::runtime::Arm>,
+    /// See `arm`.
+    pub node: Option<String>,
 }
 
 impl Replica {
@@ -415,11 +525,95 @@ pub fn check_replica(run: Run, sampled: &SampledRecording, scene: &SceneGraphs) 
             .map(|(first, last)| sampled.clock.time(last.saturating_sub(first))),
     };
     Replica {
+        engine: Engine::Kinematic,
         run,
         objects,
         human,
+        contacts: Vec::new(),
+        physics: None,
         failures,
     }
+}
+
+/// The node `arm` was running at `t` (the last to start at or before it), from the run's log.
+fn node_at(run: &Run, arm: Option<duet_stdlib::runtime::Arm>, t: f64) -> Option<String> {
+    let arm = arm?;
+    let mine = run
+        .summary
+        .log
+        .iter()
+        .filter(|entry| entry.arms.contains(&arm));
+    // The node that takes time and covers `t`, else the last one to end before it (the arm
+    // stands still after it).
+    mine.clone()
+        .filter(|entry| entry.start_s <= t && t <= entry.end_s && entry.end_s > entry.start_s)
+        .next_back()
+        .or_else(|| {
+            mine.filter(|entry| entry.end_s <= t)
+                .max_by(|a, b| a.end_s.total_cmp(&b.end_s))
+        })
+        .map(|entry| entry.node.clone())
+}
+
+/// Checks a physics run: the replica check on physics' final poses, and physics' rules (a slip
+/// is a drop when the object then ends off its place).
+pub fn check_physics(
+    run: Run,
+    outcome: PhysicsOutcome,
+    sampled: &SampledRecording,
+    scene: &SceneGraphs,
+) -> Replica {
+    let mut replica = check_replica(run, sampled, scene);
+    replica.engine = Engine::Mujoco;
+    for violation in &outcome.violations {
+        let off = |name: &str| {
+            replica
+                .objects
+                .iter()
+                .find(|object| object.name == name)
+                .is_some_and(|object| !object.ok)
+        };
+        if violation.rule == Rule::Slip && !violation.object.as_deref().is_some_and(off) {
+            continue;
+        }
+        let node = node_at(&replica.run, violation.arm, violation.first_s);
+        let at = match &node {
+            Some(node) => format!(" (node '{}')", node.escape_debug()),
+            None => String::new(),
+        };
+        replica.failures.push(match violation.rule {
+            Rule::ArmsTouch => format!(
+                "the arms touched: {} at {:.3}–{:.3} s{at}",
+                violation.what, violation.first_s, violation.last_s
+            ),
+            Rule::LinkTouchesObject => format!(
+                "a link other than a finger touched an object: {} at {:.3}–{:.3} s{at}",
+                violation.what, violation.first_s, violation.last_s
+            ),
+            Rule::TablePenetration => format!(
+                "{} by {:.1} mm at {:.3}–{:.3} s{at}",
+                violation.what,
+                violation.depth_m * 1000.0,
+                violation.first_s,
+                violation.last_s
+            ),
+            Rule::Slip => format!(
+                "dropped: {} at {:.3} s{at}",
+                violation.what, violation.first_s
+            ),
+        });
+        replica.contacts.push(BrokenRule {
+            rule: violation.rule,
+            what: violation.what.clone(),
+            first_s: violation.first_s,
+            last_s: violation.last_s,
+            depth_m: violation.depth_m,
+            arm: violation.arm,
+            node,
+        });
+    }
+    replica.physics = Some(outcome);
+    replica
 }
 
 /// Compiles nothing: runs an already valid `plan` of the demonstration `sampled` in the world
@@ -433,6 +627,29 @@ pub fn simulate_demonstration(
 ) -> Replica {
     let world = world(sampled, scene, robots);
     check_replica(run(plan, &world, config), sampled, scene)
+}
+
+/// [`simulate_demonstration`] with `engine`: an error when this build does not have it (the
+/// error says what to install) or MuJoCo cannot start.
+pub fn simulate_with(
+    engine: Engine,
+    plan: &ValidPlan,
+    sampled: &SampledRecording,
+    scene: &SceneGraphs,
+    robots: &duet_ir::Robots,
+    config: Config,
+) -> Result<Replica, String> {
+    match engine {
+        Engine::Kinematic => Ok(simulate_demonstration(plan, sampled, scene, robots, config)),
+        #[cfg(feature = "mujoco")]
+        Engine::Mujoco => {
+            let world = world(sampled, scene, robots);
+            let (run, outcome) = run_mujoco(plan, &world, config)?;
+            Ok(check_physics(run, outcome, sampled, scene))
+        }
+        #[cfg(not(feature = "mujoco"))]
+        Engine::Mujoco => Err(MUJOCO_SETUP.to_owned()),
+    }
 }
 
 /// The replica as text: per object the final pose against the demonstration's, the robots'
@@ -491,6 +708,39 @@ pub fn replica_text(replica: &Replica) -> String {
         summary.log.len(),
         stop_text(replica.run.result.as_ref().err())
     );
+    if let Some(physics) = &replica.physics {
+        let _ = writeln!(
+            text,
+            "physics: MuJoCo, {:.2} s simulated in {} steps of 2 ms (settled 1 s after the plan); {} of {} object shapes estimated",
+            physics.simulated_s,
+            physics.steps,
+            physics.estimated_shapes,
+            physics.objects.len()
+        );
+        let _ = writeln!(
+            text,
+            "contacts that broke a rule: {}",
+            replica.contacts.len()
+        );
+        for contact in &replica.contacts {
+            let _ = writeln!(
+                text,
+                "  {:<20} {:>8.3} s {:>8.3} s  {}{}",
+                contact.rule.as_str(),
+                contact.first_s,
+                contact.last_s,
+                contact
+                    .what
+                    .chars()
+                    .map(|c| if c.is_control() { ' ' } else { c })
+                    .collect::<String>(),
+                contact.node.as_ref().map_or(String::new(), |node| format!(
+                    " (node '{}')",
+                    node.escape_debug()
+                ))
+            );
+        }
+    }
     if replica.success() {
         let _ = writeln!(text, "replica succeeded");
     } else {

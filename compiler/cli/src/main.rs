@@ -68,6 +68,13 @@ enum Command {
         /// compare the replica with.
         #[arg(long, value_name = "RECORDING")]
         demo: Option<std::path::PathBuf>,
+        /// The world that judges the replica: mujoco (physics, the default in a build with the
+        /// `mujoco` feature), kinematic (the default otherwise) or both, side by side.
+        #[arg(long, value_enum, value_name = "ENGINE")]
+        engine: Option<simulate::EngineChoice>,
+        /// Print the verdict as JSON.
+        #[arg(long)]
+        json: bool,
     },
     /// Draw what Duet saw and made of a recording as one self-contained HTML page: the
     /// segmentation (beside <stem>.truth.json when there is one), the evidence over time, the
@@ -180,7 +187,12 @@ fn main() -> ExitCode {
             output,
             ..
         } => compile::run(recording, *emit, output.as_deref()),
-        Command::Simulate { recording, demo } => simulate::run(recording, demo.as_deref()),
+        Command::Simulate {
+            recording,
+            demo,
+            engine,
+            json,
+        } => simulate::run(recording, demo.as_deref(), *engine, *json),
         Command::Report { recording, output } => report::run(recording, output.as_deref()),
         Command::Check(args) => return check::run(args),
         Command::Fmt(args) => return fmt::run(args),

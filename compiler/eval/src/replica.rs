@@ -1,10 +1,12 @@
 //! Replicas of synthetic demonstrations: each case compiled through the driver exactly as
 //! `duet compile` does (the rules checked, lowered, expanded through the prelude, validated)
-//! and run on the simulated Pandas with the session's runtime. The replica bar of
-//! `tests/simulate.rs` and the table of `duet-eval --replicas` come from here.
+//! and run on the simulated Pandas with the session's runtime, in the kinematic world or (with
+//! the `mujoco` feature of duet-backends) in MuJoCo. The replica bars of `tests/simulate.rs`
+//! and `tests/physics.rs` and the table of `duet-eval --replicas [--engine mujoco]` come from
+//! here.
 
 use duet_backends::ValidPlan;
-use duet_backends::simulate::{self, Replica};
+use duet_backends::simulate::{self, Engine, Replica};
 use duet_driver::Session;
 use duet_ir::{SampledRecording, SceneGraphs};
 use duet_passes::{AnalysisParams, PlanParams};
@@ -38,27 +40,44 @@ pub fn plan_with(
         .map_err(|error| error.message)
 }
 
-/// Generates, compiles (with `params`) and simulates one case; `Err` when it has no valid
-/// plan.
+/// Generates, compiles (with `params`) and simulates one case in the kinematic world; `Err`
+/// when it has no valid plan.
 pub fn replica_of(case: &Case, params: &PlanParams) -> Result<Replica, String> {
+    replica_in(Engine::Kinematic, case, params)
+}
+
+/// [`replica_of`] judged by `engine`; `Err` when it has no valid plan or this build lacks the
+/// engine (the error says what to install).
+pub fn replica_in(engine: Engine, case: &Case, params: &PlanParams) -> Result<Replica, String> {
     let analysed = run_case(case, &AnalysisParams::default())?;
     let session = session_with(params);
     let plan = plan_with(&analysed.sampled, &analysed.graphs, params)?;
-    Ok(simulate::simulate_demonstration(
+    simulate::simulate_with(
+        engine,
         &plan,
         &analysed.sampled,
         &analysed.graphs,
         &session.robots(&analysed.sampled),
         session.parameters().runtime,
-    ))
+    )
 }
-/// The replicas of `cases` (compiled with `params`): how many succeeded, and one line per
-/// failure naming the case and its causes.
+
+/// The replicas of `cases` (compiled with `params`) in the kinematic world: how many
+/// succeeded, and one line per failure naming the case and its causes.
 pub fn replica_table(cases: &[Case], params: &PlanParams) -> (usize, Vec<String>) {
+    replica_table_in(Engine::Kinematic, cases, params)
+}
+
+/// [`replica_table`] judged by `engine`.
+pub fn replica_table_in(
+    engine: Engine,
+    cases: &[Case],
+    params: &PlanParams,
+) -> (usize, Vec<String>) {
     let mut succeeded = 0;
     let mut failures = Vec::new();
     for case in cases {
-        match replica_of(case, params) {
+        match replica_in(engine, case, params) {
             Ok(replica) if replica.success() => succeeded += 1,
             Ok(replica) => failures.push(format!(
                 "{}: {}",

@@ -6,7 +6,7 @@
 //! cargo run --release -p duet-eval -- [--seeds N] [--scenario NAME] [--set NAME=VALUE]…
 //!                                     [--sweep NAME=V1,V2,…] [--rates R1,R2,…] [--verbose] [--debug]
 //! cargo run --release -p duet-eval -- --replicas [--seeds N] [--rates …] [--scenario NAME]
-//!                                     [--set-plan NAME=VALUE]…
+//!                                     [--set-plan NAME=VALUE]… [--engine kinematic|mujoco]
 //! cargo run --release -p duet-eval -- --events [--seeds N] [--extended] [--scenario NAME] [--verbose]
 //! ```
 //! `--events` prints the timing of grasps and releases against the truth: per scenario and
@@ -14,6 +14,8 @@
 //! 0.2 s (markerless). `--extended` adds the situations of the real takes
 //! (`duet_synth::scenarios::EXTENDED`) to any table; their totals are the `new` rows, apart
 //! from the standard set's `all` rows.
+//! `--engine mujoco` judges the replicas in MuJoCo (build with `--features mujoco`; see the
+//! book's "Simulation" chapter for the library).
 //! `DUET_EVAL_SPURIOUS=1` lists every missed placement and spurious object–object interaction.
 //!
 //! `--real FOLDER [--sweep NAME=V1,…] [--set …]` runs the label-free check of real takes
@@ -91,7 +93,12 @@ fn main() {
                 _ => usage(&pair[1]),
             }
         }
-        replicas_report(&sweep(&seed_list), only, &plan_params);
+        let engine = match value_of("--engine").map(String::as_str) {
+            None | Some("kinematic") => duet_backends::simulate::Engine::Kinematic,
+            Some("mujoco") => duet_backends::simulate::Engine::Mujoco,
+            Some(other) => usage(other),
+        };
+        replicas_report(&sweep(&seed_list), only, &plan_params, engine);
         return;
     }
 
@@ -248,7 +255,12 @@ fn run(
 /// collapsed mode sequences match, and dominant/reference agreement.
 /// Recall and spurious patterns per scenario and noise, over every case.
 /// Replica success per scenario and noise profile, then every failure with its causes.
-fn replicas_report(cases: &[Case], only: Option<&String>, params: &duet_passes::PlanParams) {
+fn replicas_report(
+    cases: &[Case],
+    only: Option<&String>,
+    params: &duet_passes::PlanParams,
+    engine: duet_backends::simulate::Engine,
+) {
     let cases: Vec<Case> = cases
         .iter()
         .filter(|case| only.is_none_or(|scenario| *scenario == case.scenario))
@@ -258,7 +270,7 @@ fn replicas_report(cases: &[Case], only: Option<&String>, params: &duet_passes::
     let mut failures = Vec::new();
     for case in &cases {
         let (succeeded, failed) =
-            duet_eval::replica::replica_table(std::slice::from_ref(case), params);
+            duet_eval::replica::replica_table_in(engine, std::slice::from_ref(case), params);
         failures.extend(failed);
         for key in [
             format!("{} {}", case.scenario, case.noise.as_str()),
