@@ -168,7 +168,8 @@ pub fn run_mujoco(
     use duet_stdlib::runtime::mujoco::{engine::MujocoWorld, estimate_shapes, mjcf, table_height};
     let kinematic = run(plan, world, config);
     let table = table_height(&world.robots, &world.objects);
-    let shapes = estimate_shapes(&world.objects, &kinematic.summary.grasps, table);
+    let grasps = physical_grasps(world, &kinematic.summary.grasps);
+    let shapes = estimate_shapes(&world.objects, &grasps, table);
     let scene = mjcf::scene(&world.robots, &world.objects, &shapes, table);
     let (physics, backends) = MujocoWorld::shared(&scene)?;
     let config = Config {
@@ -185,6 +186,45 @@ pub fn run_mujoco(
         run.summary.objects.insert(name.clone(), *pose);
     }
     Ok((run, outcome))
+}
+
+/// The grasps of a kinematic run as physics sees them: a grasp of a unity (a tray with what
+/// stands on it) holds its lowest member, the one the others rest on, so it is that member's
+/// shape the grasp tells about. A unity's pose is its first member's; the members are taken
+/// where they first stand.
+#[cfg(feature = "mujoco")]
+fn physical_grasps(
+    world: &World,
+    grasps: &[duet_stdlib::runtime::GraspRecord],
+) -> Vec<duet_stdlib::runtime::GraspRecord> {
+    let pose_of = |name: &str| {
+        world
+            .objects
+            .iter()
+            .find(|(object, _)| object == name)
+            .map(|(_, object)| object.pose)
+    };
+    grasps
+        .iter()
+        .map(|grasp| {
+            let Some((_, members)) = world.unities.iter().find(|(name, _)| *name == grasp.object)
+            else {
+                return grasp.clone();
+            };
+            let lowest = members
+                .iter()
+                .filter_map(|member| pose_of(member).map(|pose| (member, pose)))
+                .min_by(|a, b| a.1.translation.vector.z.total_cmp(&b.1.translation.vector.z));
+            match (members.first().and_then(|first| pose_of(first)), lowest) {
+                (Some(whole), Some((member, pose))) => duet_stdlib::runtime::GraspRecord {
+                    object: member.clone(),
+                    tcp_in_object: pose.inverse() * whole * grasp.tcp_in_object,
+                    ..grasp.clone()
+                },
+                _ => grasp.clone(),
+            }
+        })
+        .collect()
 }
 
 fn tree(cx: &mut Cx, trees: &[duet_ir::PlanTree], tree: &duet_ir::PlanTree) -> Tick {

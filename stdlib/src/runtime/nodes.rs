@@ -34,6 +34,11 @@ use super::world::{Config, GraspRecord, LogEntry, Object, Outcome, Robots, Summa
 use super::{Arm, Status};
 use crate::catalog::{NodeId, port};
 
+/// How far an arm's motion first leaves and last arrives along the grasp's axis (m): an empty
+/// gripper backs out of and into its TCP's z, a held object is lifted and lowered vertically
+/// (see `Runtime::guarded`); 5 cm clears the fingers' 2.5 cm pads with room to spare.
+pub const GUARD_M: f64 = 0.05;
+
 /// Poses by blackboard key (the names plans write in `{braces}`), in key order.
 pub type Blackboard = BTreeMap<String, Pose>;
 
@@ -888,8 +893,19 @@ impl Runtime {
         let clear = |runtime: &Runtime, planned: &Planned| {
             runtime.approach(&[arm], planned).0 >= runtime.config.min_arm_distance_m
         };
+        let holding = self.arms[index].held.is_some();
         let mut segments = vec![planned];
-        if !clear(self, &segments[0]) {
+        let mut via = String::new();
+        // Leave and arrive along the grasp's axis where the arm can: a direct joint motion
+        // sweeps the open fingers sideways through the object it is about to grasp or has just
+        // let go of, and drags a held object over its support (physics sees both).
+        if let Some(guarded) = self.guarded(&from, &to, &target, holding)
+            && guarded.iter().all(|segment| clear(self, segment))
+        {
+            segments = guarded;
+            via = format!(", guarded {GUARD_M:.2} m");
+        }
+        if !segments.iter().all(|segment| clear(self, segment)) {
             // Another elbow may pass where this one cannot: the first alternative whose path
             // keeps clear of the other arm, in the seeds' fixed order; else the way round, up
             // from where the TCP is, across above the target, and down to it.
@@ -899,10 +915,12 @@ impl Runtime {
                 .find(|other| clear(self, other));
             if let Some(other) = other {
                 segments = vec![other];
+                via = String::new();
             } else if let Some(round) = self.way_round(&from, &target)
                 && round.iter().all(|segment| clear(self, segment))
             {
                 segments = round;
+                via = format!(", round by {:.2} m up", self.config.via_lift_m);
             }
         }
         for segment in &segments {
@@ -923,15 +941,51 @@ impl Runtime {
         }
         self.arms[index].clock_s += duration;
         self.carry_along(arm);
-        let via = if segments.len() > 1 {
-            format!(", round by {:.2} m up", self.config.via_lift_m)
-        } else {
-            String::new()
-        };
         Ok((
             Status::Success,
             format!("{duration:.3} s, slowed ×{slowdown:.2}{via}"),
         ))
+    }
+
+    /// The guarded path of a motion from `from` to `to` (the joints at `target`, the TCP in the
+    /// base frame): out by [`GUARD_M`], across, and in by as much. An empty gripper backs out
+    /// along its own approach axis (the TCP's z) and comes in along the target's; a held object
+    /// is lifted straight up and lowered straight down. `None` when a waypoint is out of reach
+    /// or a segment cannot be planned: the motion then goes direct.
+    fn guarded(
+        &self,
+        from: &Joints,
+        to: &Joints,
+        target: &Pose,
+        holding: bool,
+    ) -> Option<Vec<Planned>> {
+        let (limits, ik) = (&self.config.limits, &self.config.ik);
+        let back = |tcp: &Pose| {
+            if holding {
+                Translation3::new(0.0, 0.0, GUARD_M) * tcp
+            } else {
+                tcp * Translation3::new(0.0, 0.0, -GUARD_M)
+            }
+        };
+        let start = panda::tcp(from);
+        let out = panda::solve(&back(&start), from, limits, ik).ok()?;
+        let before = panda::solve(&back(target), to, limits, ik).ok()?;
+        let mut segments = Vec::with_capacity(3);
+        let mut at = *from;
+        for next in [out, before, *to] {
+            segments.push(
+                trajectory::plan_joint(
+                    &at,
+                    &next,
+                    limits,
+                    self.config.speed_scale,
+                    self.config.sample_dt_s,
+                )
+                .ok()?,
+            );
+            at = next;
+        }
+        Some(segments)
     }
 
     /// The way round for a motion from `from` to `target` (the TCP in the base frame) whose

@@ -210,6 +210,18 @@ pub fn estimate_shapes(
         let pose = object.pose;
         let mut lo = [-DEFAULT_HALF_M; 3];
         let mut hi = [DEFAULT_HALF_M; 3];
+        // Vertically, an object no hand grasps is as high above its origin as below it (the
+        // origin is its centre): a flat marker or coaster is no 5 cm cube, and what is put on
+        // it must not land 2 cm too high. A grasped one reaches as high as its grasps say.
+        let up = pose.rotation.inverse() * Vector3::z();
+        let vertical = dominant_axis(&up);
+        if up[vertical].abs() > 0.9 && !grasps.iter().any(|grasp| &grasp.object == name) {
+            let drop = ((pose.translation.vector.z - support_under(&order, &shapes, objects, &pose, table_z))
+                / up[vertical].abs())
+            .max(MIN_HALF_M);
+            lo[vertical] = -drop;
+            hi[vertical] = drop;
+        }
         let mut closing: [Option<(f64, f64)>; 3] = [None; 3];
         for grasp in grasps.iter().filter(|grasp| &grasp.object == name) {
             let p = grasp.tcp_in_object.translation.vector;
@@ -233,23 +245,9 @@ pub fn estimate_shapes(
             }
         }
         // Down to the support, along the object axis nearest the world's vertical.
-        let up = pose.rotation.inverse() * Vector3::z();
-        let vertical = dominant_axis(&up);
         if up[vertical].abs() > 0.9 && closing[vertical].is_none() {
             let origin = pose.translation.vector;
-            let support = order
-                .iter()
-                .filter_map(|&other| shapes[other].map(|shape| (other, shape)))
-                .filter_map(|(other, shape)| {
-                    let (low, high) = shape.world_bounds(&objects[other].1.pose);
-                    let under = origin.x >= low[0]
-                        && origin.x <= high[0]
-                        && origin.y >= low[1]
-                        && origin.y <= high[1]
-                        && high[2] < origin.z - MIN_HALF_M;
-                    under.then_some(high[2])
-                })
-                .fold(table_z, f64::max);
+            let support = support_under(&order, &shapes, objects, &pose, table_z);
             let drop = ((origin.z - support) / up[vertical].abs()).max(MIN_HALF_M);
             if up[vertical] > 0.0 {
                 lo[vertical] = -drop;
@@ -284,6 +282,31 @@ pub fn estimate_shapes(
             })
         })
         .collect()
+}
+
+/// The top of what stands under the origin of `pose`: the highest estimated object whose
+/// footprint holds it and whose top is below it, else the table.
+fn support_under(
+    order: &[usize],
+    shapes: &[Option<Shape>],
+    objects: &[(String, Object)],
+    pose: &Pose,
+    table_z: f64,
+) -> f64 {
+    let origin = pose.translation.vector;
+    order
+        .iter()
+        .filter_map(|&other| shapes[other].map(|shape| (other, shape)))
+        .filter_map(|(other, shape)| {
+            let (low, high) = shape.world_bounds(&objects[other].1.pose);
+            let under = origin.x >= low[0]
+                && origin.x <= high[0]
+                && origin.y >= low[1]
+                && origin.y <= high[1]
+                && high[2] < origin.z - MIN_HALF_M;
+            under.then_some(high[2])
+        })
+        .fold(table_z, f64::max)
 }
 
 /// The index of the largest component of `v` in magnitude (the first of equals).
