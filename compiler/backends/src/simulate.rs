@@ -97,6 +97,10 @@ pub fn world(sampled: &SampledRecording, scene: &SceneGraphs, robots: &duet_ir::
     }
 }
 
+/// The shapes of objects that physics knows, by object name (a manifest's `[objects.NAME]`,
+/// the generator's true extents); every other object's shape is estimated.
+pub type Shapes = BTreeMap<String, duet_stdlib::runtime::mujoco::Shape>;
+
 /// Which world judges a plan.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Engine {
@@ -155,21 +159,22 @@ fn interpret(plan: &ValidPlan, mut cx: Cx) -> Run {
 
 /// Runs `plan` in `world` on two Pandas in MuJoCo: the same interpreter and runtime as [`run`],
 /// with the arms' commands executed by physics (`config.dry_run` is ignored: the arms are
-/// commanded). Objects are boxes estimated from the grasps of a kinematic run of the same plan
-/// (see `duet_stdlib::runtime::mujoco::estimate_shapes`), on a table at
-/// `mujoco::table_height`. The run's summary then holds physics' final object poses.
+/// commanded). Objects have their `known` shapes (a manifest's, the generator's); the others
+/// are boxes estimated from the grasps of a kinematic run of the same plan (see
+/// `duet_stdlib::runtime::mujoco::shapes_of`), on a table at `mujoco::table_of`. The run's summary then holds physics' final object poses.
 #[cfg(feature = "mujoco")]
 pub fn run_mujoco(
     plan: &ValidPlan,
     world: &World,
     config: Config,
+    known: &Shapes,
 ) -> Result<(Run, PhysicsOutcome), String> {
     use duet_stdlib::runtime::Runtime;
-    use duet_stdlib::runtime::mujoco::{engine::MujocoWorld, estimate_shapes, mjcf, table_height};
+    use duet_stdlib::runtime::mujoco::{engine::MujocoWorld, mjcf, shapes_of, table_of};
     let kinematic = run(plan, world, config);
-    let table = table_height(&world.robots, &world.objects);
+    let table = table_of(&world.robots, &world.objects, known);
     let grasps = physical_grasps(world, &kinematic.summary.grasps);
-    let shapes = estimate_shapes(&world.objects, &grasps, table);
+    let shapes = shapes_of(&world.objects, &grasps, table, known);
     let scene = mjcf::scene(&world.robots, &world.objects, &shapes, table);
     let (physics, backends) = MujocoWorld::shared(&scene)?;
     let config = Config {
@@ -214,7 +219,12 @@ fn physical_grasps(
             let lowest = members
                 .iter()
                 .filter_map(|member| pose_of(member).map(|pose| (member, pose)))
-                .min_by(|a, b| a.1.translation.vector.z.total_cmp(&b.1.translation.vector.z));
+                .min_by(|a, b| {
+                    a.1.translation
+                        .vector
+                        .z
+                        .total_cmp(&b.1.translation.vector.z)
+                });
             match (members.first().and_then(|first| pose_of(first)), lowest) {
                 (Some(whole), Some((member, pose))) => duet_stdlib::runtime::GraspRecord {
                     object: member.clone(),
@@ -669,8 +679,8 @@ pub fn simulate_demonstration(
     check_replica(run(plan, &world, config), sampled, scene)
 }
 
-/// [`simulate_demonstration`] with `engine`: an error when this build does not have it (the
-/// error says what to install) or MuJoCo cannot start.
+/// [`simulate_demonstration`] with `engine` (physics with the `known` shapes): an error when
+/// this build does not have it (the error says what to install) or MuJoCo cannot start.
 pub fn simulate_with(
     engine: Engine,
     plan: &ValidPlan,
@@ -678,13 +688,14 @@ pub fn simulate_with(
     scene: &SceneGraphs,
     robots: &duet_ir::Robots,
     config: Config,
+    known: &Shapes,
 ) -> Result<Replica, String> {
     match engine {
         Engine::Kinematic => Ok(simulate_demonstration(plan, sampled, scene, robots, config)),
         #[cfg(feature = "mujoco")]
         Engine::Mujoco => {
             let world = world(sampled, scene, robots);
-            let (run, outcome) = run_mujoco(plan, &world, config)?;
+            let (run, outcome) = run_mujoco(plan, &world, config, known)?;
             Ok(check_physics(run, outcome, sampled, scene))
         }
         #[cfg(not(feature = "mujoco"))]

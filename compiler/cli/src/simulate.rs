@@ -78,6 +78,7 @@ pub fn run(
             &demonstration.scene,
             &demonstration.robots,
             demonstration.session.parameters().runtime,
+            &duet_backends::simulate::Shapes::new(),
         )
         .map_err(|why| {
             ReadError::error(

@@ -46,12 +46,47 @@ pub fn replica_of(case: &Case, params: &PlanParams) -> Result<Replica, String> {
     replica_in(Engine::Kinematic, case, params)
 }
 
-/// [`replica_of`] judged by `engine`; `Err` when it has no valid plan or this build lacks the
-/// engine (the error says what to install).
+/// Which shapes physics gives the objects of a synthetic case.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ShapeSource {
+    /// Estimated from the recording and the plan's grasps, as for a recording without
+    /// `[objects.NAME]` shapes (what `duet simulate` does today).
+    Estimated,
+    /// The generator's true extents (boxes about the objects' centres).
+    True,
+}
+
+/// [`replica_of`] judged by `engine`, physics with estimated shapes; `Err` when it has no
+/// valid plan or this build lacks the engine (the error says what to install).
 pub fn replica_in(engine: Engine, case: &Case, params: &PlanParams) -> Result<Replica, String> {
+    replica_with(engine, case, params, ShapeSource::Estimated)
+}
+
+/// [`replica_in`] with the objects' shapes from `shapes`.
+pub fn replica_with(
+    engine: Engine,
+    case: &Case,
+    params: &PlanParams,
+    shapes: ShapeSource,
+) -> Result<Replica, String> {
     let analysed = run_case(case, &AnalysisParams::default())?;
     let session = session_with(params);
     let plan = plan_with(&analysed.sampled, &analysed.graphs, params)?;
+    let known: simulate::Shapes = match shapes {
+        ShapeSource::Estimated => simulate::Shapes::new(),
+        ShapeSource::True => analysed
+            .demo
+            .names()
+            .iter()
+            .filter_map(|name| {
+                let size = analysed.demo.object_size(name)?;
+                Some((
+                    name.clone(),
+                    duet_stdlib::runtime::mujoco::given_box(size, None),
+                ))
+            })
+            .collect(),
+    };
     simulate::simulate_with(
         engine,
         &plan,
@@ -59,6 +94,7 @@ pub fn replica_in(engine: Engine, case: &Case, params: &PlanParams) -> Result<Re
         &analysed.graphs,
         &session.robots(&analysed.sampled),
         session.parameters().runtime,
+        &known,
     )
 }
 
@@ -68,16 +104,26 @@ pub fn replica_table(cases: &[Case], params: &PlanParams) -> (usize, Vec<String>
     replica_table_in(Engine::Kinematic, cases, params)
 }
 
-/// [`replica_table`] judged by `engine`.
+/// [`replica_table`] judged by `engine`, physics with estimated shapes.
 pub fn replica_table_in(
     engine: Engine,
     cases: &[Case],
     params: &PlanParams,
 ) -> (usize, Vec<String>) {
+    replica_table_with(engine, cases, params, ShapeSource::Estimated)
+}
+
+/// [`replica_table_in`] with the objects' shapes from `shapes`.
+pub fn replica_table_with(
+    engine: Engine,
+    cases: &[Case],
+    params: &PlanParams,
+    shapes: ShapeSource,
+) -> (usize, Vec<String>) {
     let mut succeeded = 0;
     let mut failures = Vec::new();
     for case in cases {
-        match replica_in(engine, case, params) {
+        match replica_with(engine, case, params, shapes) {
             Ok(replica) if replica.success() => succeeded += 1,
             Ok(replica) => failures.push(format!(
                 "{}: {}",

@@ -6,7 +6,7 @@
 //! cargo run --release -p duet-eval -- [--seeds N] [--scenario NAME] [--set NAME=VALUE]…
 //!                                     [--sweep NAME=V1,V2,…] [--rates R1,R2,…] [--verbose] [--debug]
 //! cargo run --release -p duet-eval -- --replicas [--seeds N] [--rates …] [--scenario NAME]
-//!                                     [--set-plan NAME=VALUE]… [--engine kinematic|mujoco]
+//!                                     [--set-plan NAME=VALUE]… [--engine kinematic|mujoco] [--true-shapes]
 //! cargo run --release -p duet-eval -- --events [--seeds N] [--extended] [--scenario NAME] [--verbose]
 //! ```
 //! `--events` prints the timing of grasps and releases against the truth: per scenario and
@@ -15,7 +15,8 @@
 //! (`duet_synth::scenarios::EXTENDED`) to any table; their totals are the `new` rows, apart
 //! from the standard set's `all` rows.
 //! `--engine mujoco` judges the replicas in MuJoCo (build with `--features mujoco`; see the
-//! book's "Simulation" chapter for the library).
+//! book's "Simulation" chapter for the library), with shapes estimated from the recording and
+//! the plan's grasps, or with `--true-shapes` the generator's true boxes.
 //! `DUET_EVAL_SPURIOUS=1` lists every missed placement and spurious object–object interaction.
 //!
 //! `--real FOLDER [--sweep NAME=V1,…] [--set …]` runs the label-free check of real takes
@@ -98,7 +99,12 @@ fn main() {
             Some("mujoco") => duet_backends::simulate::Engine::Mujoco,
             Some(other) => usage(other),
         };
-        replicas_report(&sweep(&seed_list), only, &plan_params, engine);
+        let shapes = if args.iter().any(|arg| arg == "--true-shapes") {
+            duet_eval::replica::ShapeSource::True
+        } else {
+            duet_eval::replica::ShapeSource::Estimated
+        };
+        replicas_report(&sweep(&seed_list), only, &plan_params, engine, shapes);
         return;
     }
 
@@ -260,6 +266,7 @@ fn replicas_report(
     only: Option<&String>,
     params: &duet_passes::PlanParams,
     engine: duet_backends::simulate::Engine,
+    shapes: duet_eval::replica::ShapeSource,
 ) {
     let cases: Vec<Case> = cases
         .iter()
@@ -269,8 +276,12 @@ fn replicas_report(
     let mut rows: Vec<(String, usize, usize)> = Vec::new();
     let mut failures = Vec::new();
     for case in &cases {
-        let (succeeded, failed) =
-            duet_eval::replica::replica_table_in(engine, std::slice::from_ref(case), params);
+        let (succeeded, failed) = duet_eval::replica::replica_table_with(
+            engine,
+            std::slice::from_ref(case),
+            params,
+            shapes,
+        );
         failures.extend(failed);
         for key in [
             format!("{} {}", case.scenario, case.noise.as_str()),

@@ -19,6 +19,7 @@
 //! Collision filtering: the links of one arm never collide with each other (the runtime has no
 //! self-collision model either); everything else collides with everything.
 
+use std::collections::BTreeMap;
 use std::f64::consts::FRAC_PI_2;
 use std::fmt::Write as _;
 
@@ -167,8 +168,10 @@ const DEFAULT_HALF_M: f64 = 0.025;
 const AROUND_TCP_M: f64 = 0.015;
 
 /// The table's height when the world does not say: the robots' bases (the compiler stands them
-/// on the table, the lowest object's centre), but at least 1 cm under every object's centre, so
-/// that the lowest object has a body to stand on.
+/// on the table, the lowest object's centre), but at least 5 mm under every object's centre, so
+/// that the lowest object has a body to stand on: the lowest objects are mostly flat (a board, a
+/// coaster, a marker), and a table guessed too low makes them thick, so that what is put on
+/// them lands too high and is pushed up into the hand.
 pub fn table_height(robots: &Robots, objects: &[(String, Object)]) -> f64 {
     let base = robots.bases[0]
         .translation
@@ -177,7 +180,7 @@ pub fn table_height(robots: &Robots, objects: &[(String, Object)]) -> f64 {
         .min(robots.bases[1].translation.vector.z);
     objects
         .iter()
-        .map(|(_, object)| object.pose.translation.vector.z - 2.0 * MIN_HALF_M)
+        .map(|(_, object)| object.pose.translation.vector.z - MIN_HALF_M)
         .fold(base, f64::min)
 }
 
@@ -199,6 +202,58 @@ pub fn estimate_shapes(
     grasps: &[GraspRecord],
     table_z: f64,
 ) -> Vec<Shape> {
+    shapes_of(objects, grasps, table_z, &BTreeMap::new())
+}
+
+/// A box of `size_m` (its full extents along the object's x, y, z) about the object's origin,
+/// as a manifest or the generator gives it; without a mass, [`ESTIMATED_DENSITY`]'s (within
+/// 0.05–1.5 kg).
+pub fn given_box(size_m: [f64; 3], mass_kg: Option<f64>) -> Shape {
+    let half = size_m.map(|extent| (extent / 2.0).max(MIN_HALF_M / 5.0));
+    let volume = 8.0 * half[0] * half[1] * half[2];
+    Shape {
+        solid: Solid::Box { half_m: half },
+        centre_m: [0.0; 3],
+        mass_kg: mass_kg.unwrap_or_else(|| (volume * ESTIMATED_DENSITY).clamp(0.05, 1.5)),
+        friction: OBJECT_FRICTION,
+        estimated: false,
+    }
+}
+
+/// The table's height when some shapes are known: the lowest bottom of a known object (it
+/// stands on the table), and at least [`MIN_HALF_M`] under every other object's origin;
+/// without known shapes, [`table_height`]'s guess.
+pub fn table_of(
+    robots: &Robots,
+    objects: &[(String, Object)],
+    known: &BTreeMap<String, Shape>,
+) -> f64 {
+    let bottoms: Vec<f64> = objects
+        .iter()
+        .filter_map(|(name, object)| {
+            known
+                .get(name)
+                .map(|shape| shape.world_bounds(&object.pose).0[2])
+        })
+        .collect();
+    match bottoms.iter().copied().reduce(f64::min) {
+        Some(lowest) => objects
+            .iter()
+            .filter(|(name, _)| !known.contains_key(name))
+            .map(|(_, object)| object.pose.translation.vector.z - MIN_HALF_M)
+            .fold(lowest, f64::min),
+        None => table_height(robots, objects),
+    }
+}
+
+/// [`estimate_shapes`] where the shapes in `known` (by object name) are given: those are
+/// taken as they are, and the others estimated around them.
+pub fn shapes_of(
+    objects: &[(String, Object)],
+    grasps: &[GraspRecord],
+    table_z: f64,
+    known: &BTreeMap<String, Shape>,
+) -> Vec<Shape> {
     let mut order: Vec<usize> = (0..objects.len()).collect();
     order.sort_by(|&a, &b| {
         let z = |i: usize| objects[i].1.pose.translation.vector.z;
@@ -207,6 +262,10 @@ pub fn estimate_shapes(
     let mut shapes: Vec<Option<Shape>> = vec![None; objects.len()];
     for &index in &order {
         let (name, object) = &objects[index];
+        if let Some(shape) = known.get(name) {
+            shapes[index] = Some(*shape);
+            continue;
+        }
         let pose = object.pose;
         let mut lo = [-DEFAULT_HALF_M; 3];
         let mut hi = [DEFAULT_HALF_M; 3];
@@ -216,7 +275,8 @@ pub fn estimate_shapes(
         let up = pose.rotation.inverse() * Vector3::z();
         let vertical = dominant_axis(&up);
         if up[vertical].abs() > 0.9 && !grasps.iter().any(|grasp| &grasp.object == name) {
-            let drop = ((pose.translation.vector.z - support_under(&order, &shapes, objects, &pose, table_z))
+            let drop = ((pose.translation.vector.z
+                - support_under(&order, &shapes, objects, &pose, table_z))
                 / up[vertical].abs())
             .max(MIN_HALF_M);
             lo[vertical] = -drop;

@@ -26,5 +26,7 @@ pub mod rules;
 #[cfg(feature = "mujoco")]
 pub mod engine;
 
-pub use mjcf::{Scene, Shape, Solid, estimate_shapes, scene_xml, table_height};
+pub use mjcf::{
+    Scene, Shape, Solid, estimate_shapes, given_box, scene_xml, shapes_of, table_height, table_of,
+};
 pub use rules::{PhysicsOutcome, Rule, Violation};
