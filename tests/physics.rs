@@ -40,7 +40,11 @@ fn the_wipe_demonstration_replicates_in_mujoco() {
         "contacts that broke a rule: 0",
         "replica succeeded",
     ] {
-        assert!(text.stdout.contains(line), "no '{line}' in:\n{}", text.stdout);
+        assert!(
+            text.stdout.contains(line),
+            "no '{line}' in:\n{}",
+            text.stdout
+        );
     }
     let json = duet(&["simulate", demo, "--engine", "mujoco", "--json"]);
     assert_eq!(json.status, 0, "{}", json.stderr);
@@ -55,11 +59,17 @@ fn the_wipe_demonstration_replicates_in_mujoco() {
     let simulated = physics["simulated_s"].as_f64().expect("simulated_s");
     assert!((steps as f64 * 0.002 - simulated).abs() < 1e-6, "{physics}");
     let robot = replica["robot_time_s"].as_f64().expect("robot time");
-    assert!(simulated >= robot + 1.0 - 0.002, "{simulated} s for a {robot} s plan");
+    assert!(
+        simulated >= robot + 1.0 - 0.002,
+        "{simulated} s for a {robot} s plan"
+    );
     let sponge = &replica["objects"][0];
     assert_eq!(sponge["name"], "sponge");
     assert_eq!(sponge["ok"], true);
-    assert!(sponge["distance_m"].as_f64().expect("distance") <= 0.02, "{sponge}");
+    assert!(
+        sponge["distance_m"].as_f64().expect("distance") <= 0.02,
+        "{sponge}"
+    );
     // The same run, the same bytes.
     assert_eq!(
         duet(&["simulate", demo, "--engine", "mujoco", "--json"]).stdout,
@@ -81,10 +91,7 @@ fn both_engines_print_side_by_side() {
         .lines()
         .find(|line| line.starts_with("object ") && line.contains('|'))
         .expect("a side-by-side header");
-    assert!(
-        header.find("kinematic") < header.find("mujoco"),
-        "{header}"
-    );
+    assert!(header.find("kinematic") < header.find("mujoco"), "{header}");
     let verdict = run
         .stdout
         .lines()
@@ -112,14 +119,21 @@ fn physics_failures_name_their_node_and_time() {
         let replica = &value["replicas"][0];
         assert_eq!(run.status == 0, replica["success"] == true, "{demo}");
         for contact in replica["physics"]["contacts"].as_array().expect("contacts") {
-            assert!(contact["first_s"].as_f64() <= contact["last_s"].as_f64(), "{contact}");
+            assert!(
+                contact["first_s"].as_f64() <= contact["last_s"].as_f64(),
+                "{contact}"
+            );
             if !contact["arm"].is_null() {
                 assert!(contact["node"].is_string(), "{demo}: {contact}");
                 checked += 1;
             }
         }
         let text = duet(&["simulate", demo, "--engine", "mujoco"]);
-        for line in text.stdout.lines().filter(|l| l.starts_with("replica failed: dropped")) {
+        for line in text
+            .stdout
+            .lines()
+            .filter(|l| l.starts_with("replica failed: dropped"))
+        {
             assert!(line.contains(" s (node '"), "{demo}: {line}");
         }
     }
@@ -131,7 +145,7 @@ fn physics_failures_name_their_node_and_time() {
 /// table is `cargo run --release -p duet-eval --features mujoco -- --replicas --engine mujoco
 /// --rates 60 --seeds 1`.
 #[test]
-#[ignore = "physics replicas are far below the 95 % bar (see the book's Simulation chapter); run with --ignored"]
+#[ignore = "physics replicas are below the 95 % bar: 13 of 44 (see the book's Simulation chapter); run with --ignored"]
 fn physics_replicas_of_the_synthetic_set_succeed() {
     if !mujoco() {
         return;
@@ -144,7 +158,9 @@ fn physics_replicas_of_the_synthetic_set_succeed() {
     );
     let report = failures.join("\n");
     assert!(
-        failures.iter().all(|f| !f.contains("failed without a cause")),
+        failures
+            .iter()
+            .all(|f| !f.contains("failed without a cause")),
         "{report}"
     );
     eprintln!("physics replicas: {succeeded} of {}\n{report}", cases.len());

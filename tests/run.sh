@@ -52,6 +52,10 @@ cargo fmt --all -- --check
 
 step "cargo clippy (warnings denied)"
 cargo clippy --workspace --all-targets --locked "${MUJOCO_FEATURES[@]}" -- -D warnings
+# A plain build (no MuJoCo) must stay clean too: it is what `cargo run --release` gives.
+if [ ${#MUJOCO_FEATURES[@]} -gt 0 ]; then
+  cargo clippy -p duet-backends -p duet-eval -p duet-cli --all-targets --locked -- -D warnings
+fi
 # The real-arm backend (franka-rs) cannot run here without hardware: lint it, and check the
 # runtime's kinematics against franka-rs's FER model.
 cargo clippy -p duet-stdlib --features franka --all-targets --locked -- -D warnings

@@ -373,13 +373,17 @@ fn arms_too_close_stop_both_arms_and_name_the_node() {
     assert!(distance_m < minimum_m && minimum_m == 0.05);
     // Both arms were stopped; arm_x never moved.
     assert_eq!(*logs[0].lock().unwrap(), ["stop"]);
-    assert_eq!(*logs[1].lock().unwrap(), ["follow", "stop"]);
+    // arm_y's motion was guarded: out, across, in (three segments).
+    assert_eq!(
+        *logs[1].lock().unwrap(),
+        ["follow", "follow", "follow", "stop"]
+    );
     assert_eq!(runtime.joints(Arm::X), HOME);
     // Nothing runs after a stop.
     let after = runtime.grasp("later", Arm::Y, "cup", 20.0).unwrap_err();
     assert_eq!(after.node, "later");
     assert!(matches!(after.reason, Reason::AfterStop { ref node } if node == "x_to_middle"));
-    assert_eq!(logs[1].lock().unwrap().len(), 2);
+    assert_eq!(logs[1].lock().unwrap().len(), 4);
 }
 
 /// arm_y stands low in front of arm_x; arm_x's direct path to the far target (with every
@@ -436,9 +440,12 @@ fn a_dry_run_commands_nothing_and_matches_the_executed_run() {
     };
     let (mut real, logs) = recorded(config);
     pick_and_place(&mut real);
+    // Each motion is guarded: out along the grasp's axis, across, and in (three segments).
     assert_eq!(
         *logs[0].lock().unwrap(),
-        ["follow", "grasp", "follow", "open"]
+        [
+            "follow", "follow", "follow", "grasp", "follow", "follow", "follow", "open"
+        ]
     );
     assert!(logs[1].lock().unwrap().is_empty());
     assert_eq!(dry.summary(), real.summary());

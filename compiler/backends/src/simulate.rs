@@ -699,7 +699,11 @@ pub fn simulate_with(
             Ok(check_physics(run, outcome, sampled, scene))
         }
         #[cfg(not(feature = "mujoco"))]
-        Engine::Mujoco => Err(MUJOCO_SETUP.to_owned()),
+        Engine::Mujoco => {
+            // Shapes are physics' only.
+            let _ = known;
+            Err(MUJOCO_SETUP.to_owned())
+        }
     }
 }
 

@@ -193,7 +193,8 @@ pub fn table_height(robots: &Robots, objects: &[(String, Object)]) -> f64 {
 ///   2.5 cm from the origin in any case), so that the pads meet it;
 /// - downwards (the object axis closest to the world's −z) it reaches the support under it:
 ///   the highest estimated object below whose footprint holds its origin, else the table, so it
-///   stands where it stood. An object's origin is its centre.
+///   stands where it stood. An object's origin is its centre, so an object no grasp touches
+///   reaches as far above it (a coaster is as thin as it stands high).
 ///
 /// The mass is the box's volume × [`ESTIMATED_DENSITY`] within 0.05–1.5 kg. Objects are taken
 /// lowest first (supports before what stands on them); the result is in the input's order.
