@@ -164,6 +164,8 @@ pub struct Scene {
 const MIN_HALF_M: f64 = 0.005;
 /// An estimated object without grasps is a box of this half extent (m).
 const DEFAULT_HALF_M: f64 = 0.025;
+/// An object no hand grasps extends this far about its origin across (m).
+const SUPPORT_HALF_M: f64 = 0.05;
 /// An estimated object extends this far about each grasp's TCP across the fingers (m).
 const AROUND_TCP_M: f64 = 0.015;
 
@@ -268,14 +270,22 @@ pub fn shapes_of(
             continue;
         }
         let pose = object.pose;
-        let mut lo = [-DEFAULT_HALF_M; 3];
-        let mut hi = [DEFAULT_HALF_M; 3];
+        // An object no hand grasps is mostly a support (a plate, a coaster, a board): wider,
+        // so that what is put on it off its centre does not tip over its edge.
+        let grasped = grasps.iter().any(|grasp| &grasp.object == name);
+        let around = if grasped {
+            DEFAULT_HALF_M
+        } else {
+            SUPPORT_HALF_M
+        };
+        let mut lo = [-around; 3];
+        let mut hi = [around; 3];
         // Vertically, an object no hand grasps is as high above its origin as below it (the
         // origin is its centre): a flat marker or coaster is no 5 cm cube, and what is put on
         // it must not land 2 cm too high. A grasped one reaches as high as its grasps say.
         let up = pose.rotation.inverse() * Vector3::z();
         let vertical = dominant_axis(&up);
-        if up[vertical].abs() > 0.9 && !grasps.iter().any(|grasp| &grasp.object == name) {
+        if up[vertical].abs() > 0.9 && !grasped {
             let drop = ((pose.translation.vector.z
                 - support_under(&order, &shapes, objects, &pose, table_z))
                 / up[vertical].abs())
