@@ -205,7 +205,7 @@ pub fn estimate_shapes(
     grasps: &[GraspRecord],
     table_z: f64,
 ) -> Vec<Shape> {
-    shapes_of(objects, grasps, table_z, &BTreeMap::new())
+    shapes_of(objects, grasps, table_z, &BTreeMap::new(), &[])
 }
 
 /// A box of `size_m` (its full extents along the object's x, y, z) about the object's origin,
@@ -250,13 +250,47 @@ pub fn table_of(
 }
 
 /// [`estimate_shapes`] where the shapes in `known` (by object name) are given: those are
-/// taken as they are, and the others estimated around them.
+/// taken as they are, and the others estimated around them. For each of `unities` (a name and
+/// its members), the lowest member is what the others stand on (a tray): its footprint reaches
+/// under every other member.
 pub fn shapes_of(
     objects: &[(String, Object)],
     grasps: &[GraspRecord],
     table_z: f64,
     known: &BTreeMap<String, Shape>,
+    unities: &[(String, Vec<String>)],
 ) -> Vec<Shape> {
+    let pose_of = |name: &str| {
+        objects
+            .iter()
+            .find(|(object, _)| object == name)
+            .map(|(_, object)| object.pose)
+    };
+    // Per supporting member, the origins of what stands on it.
+    let mut carried: BTreeMap<&str, Vec<Point3<f64>>> = BTreeMap::new();
+    let mut passengers: Vec<&str> = Vec::new();
+    for (_, members) in unities {
+        let lowest = members
+            .iter()
+            .filter_map(|member| pose_of(member).map(|pose| (member, pose)))
+            .min_by(|a, b| {
+                a.1.translation
+                    .vector
+                    .z
+                    .total_cmp(&b.1.translation.vector.z)
+            });
+        if let Some((support, _)) = lowest {
+            for member in members.iter().filter(|member| *member != support) {
+                passengers.push(member);
+                if let Some(pose) = pose_of(member) {
+                    carried
+                        .entry(support.as_str())
+                        .or_default()
+                        .push(Point3::from(pose.translation.vector));
+                }
+            }
+        }
+    }
     let mut order: Vec<usize> = (0..objects.len()).collect();
     order.sort_by(|&a, &b| {
         let z = |i: usize| objects[i].1.pose.translation.vector.z;
@@ -271,9 +305,10 @@ pub fn shapes_of(
         }
         let pose = object.pose;
         // An object no hand grasps is mostly a support (a plate, a coaster, a board): wider,
-        // so that what is put on it off its centre does not tip over its edge.
+        // so that what is put on it off its centre does not tip over its edge. Not what rides
+        // on a tray: the fingers that take the tray's edge must not meet it.
         let grasped = grasps.iter().any(|grasp| &grasp.object == name);
-        let around = if grasped {
+        let around = if grasped || passengers.contains(&name.as_str()) {
             DEFAULT_HALF_M
         } else {
             SUPPORT_HALF_M
@@ -313,6 +348,14 @@ pub fn shapes_of(
             if let Some((a, b)) = closing[axis] {
                 lo[axis] = a;
                 hi[axis] = b;
+            }
+        }
+        // Under what stands on it, across (not where the fingers close, nor vertically).
+        for point in carried.get(name.as_str()).into_iter().flatten() {
+            let p = pose.inverse_transform_point(point);
+            for axis in (0..3).filter(|&axis| axis != vertical && closing[axis].is_none()) {
+                lo[axis] = lo[axis].min(p[axis] - AROUND_TCP_M);
+                hi[axis] = hi[axis].max(p[axis] + AROUND_TCP_M);
             }
         }
         // Down to the support, along the object axis nearest the world's vertical.
