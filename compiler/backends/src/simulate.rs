@@ -174,7 +174,7 @@ pub fn run_mujoco(
     let kinematic = run(plan, world, config);
     let table = table_of(&world.robots, &world.objects, known);
     let grasps = physical_grasps(world, &kinematic.summary.grasps);
-    let shapes = shapes_of(&world.objects, &grasps, table, known);
+    let shapes = shapes_of(&world.objects, &grasps, table, known, &world.unities);
     let scene = mjcf::scene(&world.robots, &world.objects, &shapes, table);
     let (physics, backends) = MujocoWorld::shared(&scene)?;
     let config = Config {
@@ -596,8 +596,7 @@ fn node_at(run: &Run, arm: Option<duet_stdlib::runtime::Arm>, t: f64) -> Option<
     // The node that takes time and covers `t`, else the last one to end before it (the arm
     // stands still after it).
     mine.clone()
-        .filter(|entry| entry.start_s <= t && t <= entry.end_s && entry.end_s > entry.start_s)
-        .next_back()
+        .rfind(|entry| entry.start_s <= t && t <= entry.end_s && entry.end_s > entry.start_s)
         .or_else(|| {
             mine.filter(|entry| entry.end_s <= t)
                 .max_by(|a, b| a.end_s.total_cmp(&b.end_s))
