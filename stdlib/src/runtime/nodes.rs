@@ -30,9 +30,14 @@ use super::panda::{self, Joints};
 use super::pose::{Pose, parse_pose, position_error, rotation_error};
 use super::safety::{Reason, SafetyStop, closest_approach};
 use super::trajectory::{self, CarryArm, JointMotion, Peak, Planned, Quantity};
-use super::world::{Config, LogEntry, Object, Outcome, Robots, Summary};
+use super::world::{Config, GraspRecord, LogEntry, Object, Outcome, Robots, Summary};
 use super::{Arm, Status};
 use crate::catalog::{NodeId, port};
+
+/// How far an arm's motion first leaves and last arrives along the grasp's axis (m): an empty
+/// gripper backs out of and into its TCP's z, a held object is lifted and lowered vertically
+/// (see `Runtime::guarded`); 5 cm clears the fingers' 2.5 cm pads with room to spare.
+pub const GUARD_M: f64 = 0.05;
 
 /// Poses by blackboard key (the names plans write in `{braces}`), in key order.
 pub type Blackboard = BTreeMap<String, Pose>;
@@ -70,6 +75,7 @@ pub struct Runtime {
     log: Vec<LogEntry>,
     stop: Option<SafetyStop>,
     closest_m: Option<f64>,
+    grasps: Vec<GraspRecord>,
 }
 
 impl Runtime {
@@ -96,6 +102,7 @@ impl Runtime {
             log: Vec::new(),
             stop: None,
             closest_m: None,
+            grasps: Vec::new(),
         }
     }
 
@@ -265,6 +272,7 @@ impl Runtime {
             closest_arms_m: self.closest_m,
             log: self.log.clone(),
             stop: self.stop.clone(),
+            grasps: self.grasps.clone(),
         }
     }
 
@@ -441,18 +449,31 @@ impl Runtime {
             let speed = runtime.config.gripper_speed_mps;
             if !runtime.config.dry_run {
                 let grasped = runtime.backends[arm.index()]
-                    .grasp(found.width_m, speed, force_n)
+                    .grasp_at(
+                        runtime.arms[arm.index()].clock_s,
+                        found.width_m,
+                        speed,
+                        force_n,
+                    )
                     .map_err(|error| stop(Reason::Backend(error.0)))?;
                 if !grasped {
                     return Ok((Status::Failure, "the gripper closed on nothing".into()));
                 }
             }
             let state = &mut runtime.arms[arm.index()];
+            let at_s = state.clock_s;
             state.clock_s += gripper_time(state.width_m, found.width_m, speed);
             state.width_m = found.width_m;
             state.held = Some(Held {
                 object: object.to_owned(),
                 offset: tcp.inverse() * found.pose,
+            });
+            runtime.grasps.push(GraspRecord {
+                arm,
+                object: object.to_owned(),
+                at_s,
+                tcp_in_object: found.pose.inverse() * tcp,
+                width_m: found.width_m,
             });
             Ok((Status::Success, format!("{force_n} N, offset frozen")))
         })
@@ -472,7 +493,7 @@ impl Runtime {
             let speed = runtime.config.gripper_speed_mps;
             if !runtime.config.dry_run {
                 runtime.backends[arm.index()]
-                    .open(open, speed)
+                    .open_at(runtime.arms[arm.index()].clock_s, open, speed)
                     .map_err(|error| SafetyStop {
                         node: node.to_owned(),
                         arm: Some(arm),
@@ -872,8 +893,19 @@ impl Runtime {
         let clear = |runtime: &Runtime, planned: &Planned| {
             runtime.approach(&[arm], planned).0 >= runtime.config.min_arm_distance_m
         };
+        let holding = self.arms[index].held.is_some();
         let mut segments = vec![planned];
-        if !clear(self, &segments[0]) {
+        let mut via = String::new();
+        // Leave and arrive along the grasp's axis where the arm can: a direct joint motion
+        // sweeps the open fingers sideways through the object it is about to grasp or has just
+        // let go of, and drags a held object over its support (physics sees both).
+        if let Some(guarded) = self.guarded(&from, &to, &target, holding)
+            && guarded.iter().all(|segment| clear(self, segment))
+        {
+            segments = guarded;
+            via = format!(", guarded {GUARD_M:.2} m");
+        }
+        if !segments.iter().all(|segment| clear(self, segment)) {
             // Another elbow may pass where this one cannot: the first alternative whose path
             // keeps clear of the other arm, in the seeds' fixed order; else the way round, up
             // from where the TCP is, across above the target, and down to it.
@@ -883,10 +915,12 @@ impl Runtime {
                 .find(|other| clear(self, other));
             if let Some(other) = other {
                 segments = vec![other];
+                via = String::new();
             } else if let Some(round) = self.way_round(&from, &target)
                 && round.iter().all(|segment| clear(self, segment))
             {
                 segments = round;
+                via = format!(", round by {:.2} m up", self.config.via_lift_m);
             }
         }
         for segment in &segments {
@@ -898,7 +932,7 @@ impl Runtime {
             let motion = &segment.motions[0];
             if !self.config.dry_run {
                 self.backends[index]
-                    .follow(motion)
+                    .follow_at(self.arms[index].clock_s + duration, motion)
                     .map_err(|error| stop(Reason::Backend(error.0)))?;
             }
             duration += motion.duration_s();
@@ -907,15 +941,51 @@ impl Runtime {
         }
         self.arms[index].clock_s += duration;
         self.carry_along(arm);
-        let via = if segments.len() > 1 {
-            format!(", round by {:.2} m up", self.config.via_lift_m)
-        } else {
-            String::new()
-        };
         Ok((
             Status::Success,
             format!("{duration:.3} s, slowed ×{slowdown:.2}{via}"),
         ))
+    }
+
+    /// The guarded path of a motion from `from` to `to` (the joints at `target`, the TCP in the
+    /// base frame): out by [`GUARD_M`], across, and in by as much. An empty gripper backs out
+    /// along its own approach axis (the TCP's z) and comes in along the target's; a held object
+    /// is lifted straight up and lowered straight down. `None` when a waypoint is out of reach
+    /// or a segment cannot be planned: the motion then goes direct.
+    fn guarded(
+        &self,
+        from: &Joints,
+        to: &Joints,
+        target: &Pose,
+        holding: bool,
+    ) -> Option<Vec<Planned>> {
+        let (limits, ik) = (&self.config.limits, &self.config.ik);
+        let back = |tcp: &Pose| {
+            if holding {
+                Translation3::new(0.0, 0.0, GUARD_M) * tcp
+            } else {
+                tcp * Translation3::new(0.0, 0.0, -GUARD_M)
+            }
+        };
+        let start = panda::tcp(from);
+        let out = panda::solve(&back(&start), from, limits, ik).ok()?;
+        let before = panda::solve(&back(target), to, limits, ik).ok()?;
+        let mut segments = Vec::with_capacity(3);
+        let mut at = *from;
+        for next in [out, before, *to] {
+            segments.push(
+                trajectory::plan_joint(
+                    &at,
+                    &next,
+                    limits,
+                    self.config.speed_scale,
+                    self.config.sample_dt_s,
+                )
+                .ok()?,
+            );
+            at = next;
+        }
+        Some(segments)
     }
 
     /// The way round for a motion from `from` to `target` (the TCP in the base frame) whose
@@ -1008,6 +1078,7 @@ impl Runtime {
         )
         .map_err(|error| SafetyStop::from_plan(node, &[arm_a, arm_b], error))?;
         self.check_distance(node, &[arm_a, arm_b], &planned)?;
+        let start = self.arms[0].clock_s.max(self.arms[1].clock_s);
         if !self.config.dry_run {
             let [x, y] = &mut self.backends;
             let (motion_x, motion_y) = if arm_a == Arm::X {
@@ -1015,7 +1086,8 @@ impl Runtime {
             } else {
                 (&planned.motions[1], &planned.motions[0])
             };
-            let (result_x, result_y) = follow_both(x.as_mut(), y.as_mut(), motion_x, motion_y);
+            let (result_x, result_y) =
+                follow_both(x.as_mut(), y.as_mut(), start, motion_x, motion_y);
             for (arm, result) in [(Arm::X, result_x), (Arm::Y, result_y)] {
                 result.map_err(|error| SafetyStop {
                     node: node.to_owned(),
@@ -1024,7 +1096,6 @@ impl Runtime {
                 })?;
             }
         }
-        let start = self.arms[0].clock_s.max(self.arms[1].clock_s);
         let duration = planned.motions[0].duration_s();
         for (slot, arm) in [arm_a, arm_b].into_iter().enumerate() {
             let state = &mut self.arms[arm.index()];
@@ -1061,16 +1132,18 @@ fn gripper_time(from_m: f64, to_m: f64, speed_mps: f64) -> f64 {
     }
 }
 
-/// Runs the two arms' motions at the same time, one control loop per arm on its own thread.
+/// Runs the two arms' motions at the same time (both from `start_s` on the arms' clocks), one
+/// control loop per arm on its own thread.
 fn follow_both(
     x: &mut dyn ArmBackend,
     y: &mut dyn ArmBackend,
+    start_s: f64,
     motion_x: &JointMotion,
     motion_y: &JointMotion,
 ) -> (Result<(), BackendError>, Result<(), BackendError>) {
     std::thread::scope(|scope| {
-        let handle = scope.spawn(move || x.follow(motion_x));
-        let result_y = y.follow(motion_y);
+        let handle = scope.spawn(move || x.follow_at(start_s, motion_x));
+        let result_y = y.follow_at(start_s, motion_y);
         let result_x = handle
             .join()
             .unwrap_or_else(|_| Err(BackendError("arm_x's control thread panicked".into())));
