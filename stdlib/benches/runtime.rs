@@ -3,7 +3,11 @@
 //! every motion through inverse kinematics, Ruckig, the limit checks and the distance check.
 //! The target is 1 s for a 60-second plan.
 //!
-//! `cargo bench -p duet-stdlib --bench runtime`
+//! With the `mujoco` feature the same plan also runs on two Pandas in MuJoCo (2 ms steps, and
+//! the second of settling after it); the target is 10 s of wall time for a 60 s plan on
+//! one core, and the benchmark prints the rate, simulated seconds per wall second.
+//!
+//! `cargo bench -p duet-stdlib --bench runtime [--features mujoco]`
 
 use std::hint::black_box;
 
@@ -54,12 +58,56 @@ fn carry(runtime: &mut Runtime, to: &Pose) {
     }
 }
 
-/// Runs cycles until the robots' time passes 60 s: (robot time, nodes run).
+/// The benchmark's objects where they start.
+fn objects() -> Vec<(String, Object)> {
+    vec![
+        ("cup".into(), Object::at(turned(0.45, -0.35, 0.05, 0.3))),
+        ("mug".into(), Object::at(turned(0.45, 0.35, 0.05, -0.3))),
+        ("box".into(), Object::at(turned(0.55, 0.0, 0.1, 0.0))),
+    ]
+}
+
+/// Runs cycles until the robots' time passes 60 s on the simulated arms: (robot time, nodes
+/// run).
 fn sixty_seconds() -> (f64, usize) {
-    let mut runtime = Runtime::simulated(Robots::side_by_side(0.0), Config::default());
-    runtime.add_object("cup", Object::at(turned(0.45, -0.35, 0.05, 0.3)));
-    runtime.add_object("mug", Object::at(turned(0.45, 0.35, 0.05, -0.3)));
-    runtime.add_object("box", Object::at(turned(0.55, 0.0, 0.1, 0.0)));
+    sixty_seconds_on(Runtime::simulated(
+        Robots::side_by_side(0.0),
+        Config::default(),
+    ))
+}
+
+/// The same plan on two Pandas in MuJoCo, then the settling: (simulated time, physics steps).
+#[cfg(feature = "mujoco")]
+fn sixty_seconds_in_mujoco() -> (f64, u64) {
+    use duet_stdlib::runtime::mujoco::{engine::MujocoWorld, estimate_shapes, mjcf, table_height};
+    let robots = Robots::side_by_side(0.0);
+    let objects = objects();
+    let table = table_height(&robots, &objects);
+    let shapes = estimate_shapes(&objects, &[], table);
+    let scene = mjcf::scene(&robots, &objects, &shapes, table);
+    let Ok((world, backends)) = MujocoWorld::shared(&scene) else {
+        panic!("MuJoCo rejected the benchmark scene");
+    };
+    let config = Config {
+        dry_run: false,
+        ..Config::default()
+    };
+    let Ok(runtime) = Runtime::new(robots, config, backends) else {
+        panic!("no runtime on MuJoCo");
+    };
+    let (robot_s, _) = sixty_seconds_on(runtime);
+    let Ok(mut world) = world.lock() else {
+        panic!("the MuJoCo world's lock is poisoned");
+    };
+    let outcome = world.finish(robot_s);
+    (outcome.simulated_s, outcome.steps)
+}
+
+/// Runs cycles on `runtime` until the robots' time passes 60 s: (robot time, nodes run).
+fn sixty_seconds_on(mut runtime: Runtime) -> (f64, usize) {
+    for (name, object) in objects() {
+        runtime.add_object(name, object);
+    }
     let cup_spots = [
         turned(0.35, -0.2, 0.05, 0.0),
         turned(0.45, -0.35, 0.05, 0.3),
@@ -92,6 +140,19 @@ fn bench(c: &mut Criterion) {
     group.bench_function("simulate_60s_plan", |b| {
         b.iter(|| black_box(sixty_seconds()))
     });
+    #[cfg(feature = "mujoco")]
+    {
+        let started = std::time::Instant::now();
+        let (simulated_s, steps) = sixty_seconds_in_mujoco();
+        let wall_s = started.elapsed().as_secs_f64();
+        eprintln!(
+            "MuJoCo: {simulated_s:.1} s simulated in {steps} steps of 2 ms, {wall_s:.2} s of wall time: {:.1} simulated s per wall s",
+            simulated_s / wall_s
+        );
+        group.bench_function("mujoco_60s_plan", |b| {
+            b.iter(|| black_box(sixty_seconds_in_mujoco()))
+        });
+    }
     group.finish();
 }
 
