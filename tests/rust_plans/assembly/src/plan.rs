@@ -61,7 +61,7 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "AtPose_2";
                     let target = rt.resolve_pose(node, "target", "{joint_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "0.000399;0.001786;0.054724;-0.002676;-0.021091;0.005316;0.99976")?;
+                    let offset = rt.resolve_pose(node, "offset", "0.000391;0.001786;0.054716;-0.002677;-0.021099;0.005318;0.99976")?;
                     rt.at_pose(node, Arm::Y, &target, &offset, 0.01)
                 })?;
                 if status == Status::Success {
@@ -70,7 +70,7 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "ExecuteTrajectory_3";
                     let target = rt.resolve_pose(node, "target", "{joint_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "0.000399;0.001786;0.054724;-0.002676;-0.021091;0.005316;0.99976")?;
+                    let offset = rt.resolve_pose(node, "offset", "0.000391;0.001786;0.054716;-0.002677;-0.021099;0.005318;0.99976")?;
                     rt.execute_trajectory(node, Arm::Y, &target, &offset)
                 })?;
                 if status == Status::Success {
@@ -105,7 +105,7 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "AtPose_6";
                     let target = rt.resolve_pose(node, "target", "{workstation_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "0.003305;-0.001959;0.104712;-0.004879;-0.020795;-0.102173;0.994537")?;
+                    let offset = rt.resolve_pose(node, "offset", "0.003297;-0.001957;0.104704;-0.00488;-0.020804;-0.102171;0.994537")?;
                     rt.at_pose(node, Arm::Y, &target, &offset, 0.01)
                 })?;
                 if status == Status::Success {
@@ -114,7 +114,7 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "ExecuteTrajectory_7";
                     let target = rt.resolve_pose(node, "target", "{workstation_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "0.003305;-0.001959;0.104712;-0.004879;-0.020795;-0.102173;0.994537")?;
+                    let offset = rt.resolve_pose(node, "offset", "0.003297;-0.001957;0.104704;-0.00488;-0.020804;-0.102171;0.994537")?;
                     rt.execute_trajectory(node, Arm::Y, &target, &offset)
                 })?;
                 if status == Status::Success {
@@ -156,7 +156,7 @@ fn tree_unit2_uncoordinated(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "AtPose_9";
                             let target = rt.resolve_pose(node, "target", "{profile_a_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.061755;-0.001409;0.041651;0.007304;0.012793;-0.67959;0.733444")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.061753;-0.001444;0.041636;0.007324;0.012814;-0.679557;0.733474")?;
                             rt.at_pose(node, Arm::X, &target, &offset, 0.01)
                         })?;
                         if status == Status::Success {
@@ -165,7 +165,7 @@ fn tree_unit2_uncoordinated(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "ExecuteTrajectory_10";
                             let target = rt.resolve_pose(node, "target", "{profile_a_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.061755;-0.001409;0.041651;0.007304;0.012793;-0.67959;0.733444")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.061753;-0.001444;0.041636;0.007324;0.012814;-0.679557;0.733474")?;
                             rt.execute_trajectory(node, Arm::X, &target, &offset)
                         })?;
                         if status == Status::Success {
@@ -235,7 +235,7 @@ fn tree_unit3_sequential(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "AtPose_14";
                             let target = rt.resolve_pose(node, "target", "{joint_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "0.001546;-0.216812;0.041588;-0.00373;0.014297;0.038186;0.999161")?;
+                            let offset = rt.resolve_pose(node, "offset", "0.001434;-0.216833;0.041569;-0.003728;0.014289;0.038277;0.999158")?;
                             rt.at_pose(node, Arm::X, &target, &offset, 0.01)
                         })?;
                         if status == Status::Success {
@@ -244,7 +244,7 @@ fn tree_unit3_sequential(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "ExecuteTrajectory_15";
                             let target = rt.resolve_pose(node, "target", "{joint_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "0.001546;-0.216812;0.041588;-0.00373;0.014297;0.038186;0.999161")?;
+                            let offset = rt.resolve_pose(node, "offset", "0.001434;-0.216833;0.041569;-0.003728;0.014289;0.038277;0.999158")?;
                             rt.execute_trajectory(node, Arm::X, &target, &offset)
                         })?;
                         if status == Status::Success {
@@ -286,7 +286,7 @@ fn tree_unit3_sequential(cx: &mut Cx) -> Tick {
                             }
                             let status = cx.leaf(|rt| {
                                 let node = "ObjectAt_profile_a_18";
-                                let relative = rt.resolve_pose(node, "relative", "0.000117;-0.155044;-0.000044;0.000171;-0.000041;0.70718;0.707034")?;
+                                let relative = rt.resolve_pose(node, "relative", "-0.000033;-0.155068;-0.000048;0.000148;-0.00007;0.707212;0.707001")?;
                                 rt.object_at(node, "profile_a", "joint", &relative, 0.01)
                             })?;
                             if status == Status::Failure {
@@ -356,7 +356,7 @@ fn tree_unit4_synchronous(cx: &mut Cx) -> Tick {
             let status = cx.leaf(|rt| {
                 let node = "ExecCoordinatedTrajectory_joint_profile_a_22";
                 let target = rt.resolve_pose(node, "target", "{scale_pose}")?;
-                let relative = rt.resolve_pose(node, "relative", "-0.002758;-0.000802;0.050102;-0.000205;-0.000077;-0.060657;0.998159")?;
+                let relative = rt.resolve_pose(node, "relative", "-0.002777;-0.000872;0.050151;-0.000195;-0.000149;-0.060589;0.998163")?;
                 rt.exec_coordinated_trajectory(node, Arm::X, Arm::Y, "joint+profile_a", &target, &relative)
             })?;
             if status == Status::Failure {

@@ -53,7 +53,7 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "AtPose_2";
                     let target = rt.resolve_pose(node, "target", "{box_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.00184;-0.15032;0.000502;0.008776;-0.026916;0.709868;0.703765")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.002363;-0.150666;-0.000047;0.010246;-0.027105;0.710279;0.703323")?;
                     rt.at_pose(node, Arm::X, &target, &offset, 0.01)
                 })?;
                 if status == Status::Success {
@@ -62,7 +62,7 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "ExecuteTrajectory_3";
                     let target = rt.resolve_pose(node, "target", "{box_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.00184;-0.15032;0.000502;0.008776;-0.026916;0.709868;0.703765")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.002363;-0.150666;-0.000047;0.010246;-0.027105;0.710279;0.703323")?;
                     rt.execute_trajectory(node, Arm::X, &target, &offset)
                 })?;
                 if status == Status::Success {
@@ -107,7 +107,7 @@ fn tree_unit2_synchronous(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "AtPose_6";
                     let target = rt.resolve_pose(node, "target", "{box_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.005036;0.148347;0.006302;-0.016984;-0.002878;-0.705433;0.708568")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.00529;0.148343;0.006241;-0.016693;-0.003759;-0.704859;0.709141")?;
                     rt.at_pose(node, Arm::Y, &target, &offset, 0.01)
                 })?;
                 if status == Status::Success {
@@ -116,7 +116,7 @@ fn tree_unit2_synchronous(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "ExecuteTrajectory_7";
                     let target = rt.resolve_pose(node, "target", "{box_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.005036;0.148347;0.006302;-0.016984;-0.002878;-0.705433;0.708568")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.00529;0.148343;0.006241;-0.016693;-0.003759;-0.704859;0.709141")?;
                     rt.execute_trajectory(node, Arm::Y, &target, &offset)
                 })?;
                 if status == Status::Success {
@@ -150,7 +150,7 @@ fn tree_unit2_synchronous(cx: &mut Cx) -> Tick {
             let status = cx.leaf(|rt| {
                 let node = "ExecCoordinatedTrajectory_box_10";
                 let target = rt.resolve_pose(node, "target", "{workstation_pose}")?;
-                let relative = rt.resolve_pose(node, "relative", "-0.001622;-0.009684;0.110452;-0.00464;0.002862;-0.063272;0.997981")?;
+                let relative = rt.resolve_pose(node, "relative", "0.000544;-0.009431;0.11048;-0.008038;0.005873;-0.0624;0.998002")?;
                 rt.exec_coordinated_trajectory(node, Arm::X, Arm::Y, "box", &target, &relative)
             })?;
             if status == Status::Failure {
@@ -185,6 +185,36 @@ fn tree_unit3_one_arm(cx: &mut Cx) -> Tick {
         if status == Status::Failure {
             break 'sequence1 Status::Failure;
         }
+        let status = 'sequence2: {
+            let status = 'fallback3: {
+                let status = cx.leaf(|rt| {
+                    let node = "AtPose_13";
+                    let target = rt.resolve_pose(node, "target", "0.801331;-0.012896;0.920479;-0.005053;0.004113;-0.025813;0.999646")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.002363;-0.150666;-0.000047;0.010246;-0.027105;0.710279;0.703323")?;
+                    rt.at_pose(node, Arm::X, &target, &offset, 0.01)
+                })?;
+                if status == Status::Success {
+                    break 'fallback3 Status::Success;
+                }
+                let status = cx.leaf(|rt| {
+                    let node = "ExecuteTrajectory_14";
+                    let target = rt.resolve_pose(node, "target", "0.801331;-0.012896;0.920479;-0.005053;0.004113;-0.025813;0.999646")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.002363;-0.150666;-0.000047;0.010246;-0.027105;0.710279;0.703323")?;
+                    rt.execute_trajectory(node, Arm::X, &target, &offset)
+                })?;
+                if status == Status::Success {
+                    break 'fallback3 Status::Success;
+                }
+                Status::Failure
+            };
+            if status == Status::Failure {
+                break 'sequence2 Status::Failure;
+            }
+            Status::Success
+        };
+        if status == Status::Failure {
+            break 'sequence1 Status::Failure;
+        }
         Status::Success
     };
     cx.leave();
@@ -196,7 +226,7 @@ fn tree_unit4_idle(cx: &mut Cx) -> Tick {
     cx.enter("Unit4_idle");
     let status = 'sequence1: {
         let status = cx.leaf(|rt| {
-            let node = "Release_box_13";
+            let node = "Release_box_15";
             rt.release(node, Arm::X, "box")
         })?;
         if status == Status::Failure {

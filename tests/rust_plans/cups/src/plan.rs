@@ -53,7 +53,7 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "AtPose_2";
                     let target = rt.resolve_pose(node, "target", "{cup_1_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.069994;0.001762;-0.000215;-0.00168;0.17781;0.005288;0.984049")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.069926;0.001737;-0.000313;-0.001789;0.177858;0.005318;0.98404")?;
                     rt.at_pose(node, Arm::X, &target, &offset, 0.01)
                 })?;
                 if status == Status::Success {
@@ -62,7 +62,7 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "ExecuteTrajectory_3";
                     let target = rt.resolve_pose(node, "target", "{cup_1_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.069994;0.001762;-0.000215;-0.00168;0.17781;0.005288;0.984049")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.069926;0.001737;-0.000313;-0.001789;0.177858;0.005318;0.98404")?;
                     rt.execute_trajectory(node, Arm::X, &target, &offset)
                 })?;
                 if status == Status::Success {
@@ -97,7 +97,7 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "AtPose_6";
                     let target = rt.resolve_pose(node, "target", "{plate_1_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.065599;0.012896;0.059758;0.017415;0.176868;-0.100544;0.978931")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.065432;0.012804;0.059697;0.017467;0.176913;-0.100545;0.978922")?;
                     rt.at_pose(node, Arm::X, &target, &offset, 0.01)
                 })?;
                 if status == Status::Success {
@@ -106,7 +106,7 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "ExecuteTrajectory_7";
                     let target = rt.resolve_pose(node, "target", "{plate_1_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.065599;0.012896;0.059758;0.017415;0.176868;-0.100544;0.978931")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.065432;0.012804;0.059697;0.017467;0.176913;-0.100545;0.978922")?;
                     rt.execute_trajectory(node, Arm::X, &target, &offset)
                 })?;
                 if status == Status::Success {
@@ -161,7 +161,7 @@ fn tree_unit3_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "AtPose_10";
                     let target = rt.resolve_pose(node, "target", "{cup_2_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.071181;0.002232;0.003241;-0.027016;0.214324;-0.018414;0.976215")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.071166;0.002263;0.003171;-0.027021;0.214264;-0.018365;0.976229")?;
                     rt.at_pose(node, Arm::Y, &target, &offset, 0.01)
                 })?;
                 if status == Status::Success {
@@ -170,7 +170,7 @@ fn tree_unit3_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "ExecuteTrajectory_11";
                     let target = rt.resolve_pose(node, "target", "{cup_2_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.071181;0.002232;0.003241;-0.027016;0.214324;-0.018414;0.976215")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.071166;0.002263;0.003171;-0.027021;0.214264;-0.018365;0.976229")?;
                     rt.execute_trajectory(node, Arm::Y, &target, &offset)
                 })?;
                 if status == Status::Success {
@@ -205,7 +205,7 @@ fn tree_unit3_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "AtPose_14";
                     let target = rt.resolve_pose(node, "target", "{plate_2_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.071676;0.009771;0.063137;-0.019019;0.215055;-0.052659;0.974996")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.071662;0.009764;0.063056;-0.018896;0.215058;-0.052645;0.974998")?;
                     rt.at_pose(node, Arm::Y, &target, &offset, 0.01)
                 })?;
                 if status == Status::Success {
@@ -214,7 +214,7 @@ fn tree_unit3_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "ExecuteTrajectory_15";
                     let target = rt.resolve_pose(node, "target", "{plate_2_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.071676;0.009771;0.063137;-0.019019;0.215055;-0.052659;0.974996")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.071662;0.009764;0.063056;-0.018896;0.215058;-0.052645;0.974998")?;
                     rt.execute_trajectory(node, Arm::Y, &target, &offset)
                 })?;
                 if status == Status::Success {

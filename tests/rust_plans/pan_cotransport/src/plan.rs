@@ -45,7 +45,7 @@ fn tree_unit1_synchronous(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "AtPose_2";
                     let target = rt.resolve_pose(node, "target", "{pan_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "0.000855;-0.170724;-0.002692;0.007024;-0.024702;0.709461;0.704276")?;
+                    let offset = rt.resolve_pose(node, "offset", "0.000861;-0.170711;-0.002737;0.006925;-0.024633;0.709363;0.704378")?;
                     rt.at_pose(node, Arm::X, &target, &offset, 0.01)
                 })?;
                 if status == Status::Success {
@@ -54,7 +54,7 @@ fn tree_unit1_synchronous(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "ExecuteTrajectory_3";
                     let target = rt.resolve_pose(node, "target", "{pan_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "0.000855;-0.170724;-0.002692;0.007024;-0.024702;0.709461;0.704276")?;
+                    let offset = rt.resolve_pose(node, "offset", "0.000861;-0.170711;-0.002737;0.006925;-0.024633;0.709363;0.704378")?;
                     rt.execute_trajectory(node, Arm::X, &target, &offset)
                 })?;
                 if status == Status::Success {
@@ -89,7 +89,7 @@ fn tree_unit1_synchronous(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "AtPose_6";
                     let target = rt.resolve_pose(node, "target", "{pan_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.00348;0.17044;0.000568;0.007085;-0.022514;-0.720717;0.692828")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.003441;0.170432;0.000484;0.00706;-0.022555;-0.720713;0.692831")?;
                     rt.at_pose(node, Arm::Y, &target, &offset, 0.01)
                 })?;
                 if status == Status::Success {
@@ -98,7 +98,7 @@ fn tree_unit1_synchronous(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "ExecuteTrajectory_7";
                     let target = rt.resolve_pose(node, "target", "{pan_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.00348;0.17044;0.000568;0.007085;-0.022514;-0.720717;0.692828")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.003441;0.170432;0.000484;0.00706;-0.022555;-0.720713;0.692831")?;
                     rt.execute_trajectory(node, Arm::Y, &target, &offset)
                 })?;
                 if status == Status::Success {
@@ -132,7 +132,7 @@ fn tree_unit1_synchronous(cx: &mut Cx) -> Tick {
             let status = cx.leaf(|rt| {
                 let node = "ExecCoordinatedTrajectory_pan_10";
                 let target = rt.resolve_pose(node, "target", "{cooker_pose}")?;
-                let relative = rt.resolve_pose(node, "relative", "-0.000295;-0.000712;0.05999;0.000006;-0.000477;-0.081364;0.996684")?;
+                let relative = rt.resolve_pose(node, "relative", "-0.000312;-0.000738;0.05999;0.000075;-0.000451;-0.081386;0.996683")?;
                 rt.exec_coordinated_trajectory(node, Arm::X, Arm::Y, "pan", &target, &relative)
             })?;
             if status == Status::Failure {

@@ -57,7 +57,7 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "AtPose_2";
                     let target = rt.resolve_pose(node, "target", "{pan_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "0.0002;0.23194;-0.004209;0.01079;0.002541;-0.710803;0.703303")?;
+                    let offset = rt.resolve_pose(node, "offset", "0.000556;0.232189;-0.004706;0.011548;0.002033;-0.711044;0.703049")?;
                     rt.at_pose(node, Arm::Y, &target, &offset, 0.01)
                 })?;
                 if status == Status::Success {
@@ -66,7 +66,7 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "ExecuteTrajectory_3";
                     let target = rt.resolve_pose(node, "target", "{pan_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "0.0002;0.23194;-0.004209;0.01079;0.002541;-0.710803;0.703303")?;
+                    let offset = rt.resolve_pose(node, "offset", "0.000556;0.232189;-0.004706;0.011548;0.002033;-0.711044;0.703049")?;
                     rt.execute_trajectory(node, Arm::Y, &target, &offset)
                 })?;
                 if status == Status::Success {
@@ -101,7 +101,7 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "AtPose_6";
                     let target = rt.resolve_pose(node, "target", "{cooker_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "0.035633;0.228269;0.046431;0.011316;-0.002161;-0.759413;0.650507")?;
+                    let offset = rt.resolve_pose(node, "offset", "0.036514;0.227305;0.046162;0.01313;-0.003278;-0.760418;0.649294")?;
                     rt.at_pose(node, Arm::Y, &target, &offset, 0.01)
                 })?;
                 if status == Status::Success {
@@ -110,7 +110,7 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "ExecuteTrajectory_7";
                     let target = rt.resolve_pose(node, "target", "{cooker_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "0.035633;0.228269;0.046431;0.011316;-0.002161;-0.759413;0.650507")?;
+                    let offset = rt.resolve_pose(node, "offset", "0.036514;0.227305;0.046162;0.01313;-0.003278;-0.760418;0.649294")?;
                     rt.execute_trajectory(node, Arm::Y, &target, &offset)
                 })?;
                 if status == Status::Success {
@@ -148,7 +148,7 @@ fn tree_unit2_uncoordinated(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "AtPose_9";
                     let target = rt.resolve_pose(node, "target", "{cover_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.001688;-0.000978;0.037486;0.006635;-0.014147;0.023784;0.999595")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.001654;-0.000659;0.03579;0.006819;-0.014141;0.024514;0.999576")?;
                     rt.at_pose(node, Arm::X, &target, &offset, 0.01)
                 })?;
                 if status == Status::Success {
@@ -157,7 +157,7 @@ fn tree_unit2_uncoordinated(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "ExecuteTrajectory_10";
                     let target = rt.resolve_pose(node, "target", "{cover_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.001688;-0.000978;0.037486;0.006635;-0.014147;0.023784;0.999595")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.001654;-0.000659;0.03579;0.006819;-0.014141;0.024514;0.999576")?;
                     rt.execute_trajectory(node, Arm::X, &target, &offset)
                 })?;
                 if status == Status::Success {
@@ -206,7 +206,7 @@ fn tree_unit3_sequential(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "AtPose_13";
                             let target = rt.resolve_pose(node, "target", "{pan_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.000288;0.002527;0.092714;0.008012;-0.004452;0.05677;0.998345")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.002907;0.000258;0.091968;0.009873;-0.006534;0.060137;0.99812")?;
                             rt.at_pose(node, Arm::X, &target, &offset, 0.01)
                         })?;
                         if status == Status::Success {
@@ -215,7 +215,7 @@ fn tree_unit3_sequential(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "ExecuteTrajectory_14";
                             let target = rt.resolve_pose(node, "target", "{pan_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.000288;0.002527;0.092714;0.008012;-0.004452;0.05677;0.998345")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.002907;0.000258;0.091968;0.009873;-0.006534;0.060137;0.99812")?;
                             rt.execute_trajectory(node, Arm::X, &target, &offset)
                         })?;
                         if status == Status::Success {
@@ -250,7 +250,7 @@ fn tree_unit3_sequential(cx: &mut Cx) -> Tick {
                             }
                             let status = cx.leaf(|rt| {
                                 let node = "ObjectAt_cover_16";
-                                let relative = rt.resolve_pose(node, "relative", "0.000619;0.003643;0.055205;0.000688;0.009488;0.033086;0.999407")?;
+                                let relative = rt.resolve_pose(node, "relative", "-0.001841;0.001185;0.056161;0.002372;0.007416;0.035739;0.999331")?;
                                 rt.object_at(node, "cover", "pan", &relative, 0.01)
                             })?;
                             if status == Status::Failure {

@@ -61,7 +61,7 @@ fn tree_unit1_grasps_uncoordinated(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "AtPose_2";
                             let target = rt.resolve_pose(node, "target", "{cup_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.071797;-0.000769;-0.002278;-0.012944;0.425473;0.002821;0.904874")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.071788;-0.000766;-0.002289;-0.012929;0.425472;0.002817;0.904875")?;
                             rt.at_pose(node, Arm::X, &target, &offset, 0.01)
                         })?;
                         if status == Status::Success {
@@ -70,7 +70,7 @@ fn tree_unit1_grasps_uncoordinated(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "ExecuteTrajectory_3";
                             let target = rt.resolve_pose(node, "target", "{cup_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.071797;-0.000769;-0.002278;-0.012944;0.425473;0.002821;0.904874")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.071788;-0.000766;-0.002289;-0.012929;0.425472;0.002817;0.904875")?;
                             rt.execute_trajectory(node, Arm::X, &target, &offset)
                         })?;
                         if status == Status::Success {
@@ -98,7 +98,7 @@ fn tree_unit1_grasps_uncoordinated(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "AtPose_5";
                             let target = rt.resolve_pose(node, "target", "0.441878;-0.097527;0.907076;-0.000055;-0.000277;-0.040184;0.999192")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.071797;-0.000769;-0.002278;-0.012944;0.425473;0.002821;0.904874")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.071788;-0.000766;-0.002289;-0.012929;0.425472;0.002817;0.904875")?;
                             rt.at_pose(node, Arm::X, &target, &offset, 0.01)
                         })?;
                         if status == Status::Success {
@@ -107,7 +107,7 @@ fn tree_unit1_grasps_uncoordinated(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "ExecuteTrajectory_6";
                             let target = rt.resolve_pose(node, "target", "0.441878;-0.097527;0.907076;-0.000055;-0.000277;-0.040184;0.999192")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.071797;-0.000769;-0.002278;-0.012944;0.425473;0.002821;0.904874")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.071788;-0.000766;-0.002289;-0.012929;0.425472;0.002817;0.904875")?;
                             rt.execute_trajectory(node, Arm::X, &target, &offset)
                         })?;
                         if status == Status::Success {
@@ -141,7 +141,7 @@ fn tree_unit1_grasps_uncoordinated(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "AtPose_8";
                             let target = rt.resolve_pose(node, "target", "{bottle_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.065277;-0.003331;0.00054;0.006282;-0.20201;-0.02807;0.978961")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.065283;-0.003344;0.000508;0.006261;-0.202008;-0.028065;0.978962")?;
                             rt.at_pose(node, Arm::Y, &target, &offset, 0.01)
                         })?;
                         if status == Status::Success {
@@ -150,7 +150,7 @@ fn tree_unit1_grasps_uncoordinated(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "ExecuteTrajectory_9";
                             let target = rt.resolve_pose(node, "target", "{bottle_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.065277;-0.003331;0.00054;0.006282;-0.20201;-0.02807;0.978961")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.065283;-0.003344;0.000508;0.006261;-0.202008;-0.028065;0.978962")?;
                             rt.execute_trajectory(node, Arm::Y, &target, &offset)
                         })?;
                         if status == Status::Success {
@@ -209,7 +209,7 @@ fn tree_unit1_sequential(cx: &mut Cx) -> Tick {
                             let status = cx.leaf(|rt| {
                                 let node = "ExecuteTrajectory_12";
                                 let target = rt.resolve_pose(node, "target", "{cup_pose}")?;
-                                let offset = rt.resolve_pose(node, "offset", "-0.028914;0.144524;0.08464;0.7345;-0.328248;-0.113987;0.582898")?;
+                                let offset = rt.resolve_pose(node, "offset", "-0.028906;0.144558;0.084631;0.734485;-0.328253;-0.113988;0.582914")?;
                                 rt.execute_trajectory(node, Arm::Y, &target, &offset)
                             })?;
                             if status == Status::Failure {
@@ -320,8 +320,8 @@ fn tree_unit2_uncoordinated(cx: &mut Cx) -> Tick {
                     let status = 'fallback5: {
                         let status = cx.leaf(|rt| {
                             let node = "AtPose_18";
-                            let target = rt.resolve_pose(node, "target", "0.534352;0.353868;0.917651;0.000138;-0.000069;0.034985;0.999388")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.065277;-0.003331;0.00054;0.006282;-0.20201;-0.02807;0.978961")?;
+                            let target = rt.resolve_pose(node, "target", "0.534352;0.353888;0.917626;0.000117;-0.000122;0.034932;0.99939")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.065283;-0.003344;0.000508;0.006261;-0.202008;-0.028065;0.978962")?;
                             rt.at_pose(node, Arm::Y, &target, &offset, 0.01)
                         })?;
                         if status == Status::Success {
@@ -329,8 +329,8 @@ fn tree_unit2_uncoordinated(cx: &mut Cx) -> Tick {
                         }
                         let status = cx.leaf(|rt| {
                             let node = "ExecuteTrajectory_19";
-                            let target = rt.resolve_pose(node, "target", "0.534352;0.353868;0.917651;0.000138;-0.000069;0.034985;0.999388")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.065277;-0.003331;0.00054;0.006282;-0.20201;-0.02807;0.978961")?;
+                            let target = rt.resolve_pose(node, "target", "0.534352;0.353888;0.917626;0.000117;-0.000122;0.034932;0.99939")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.065283;-0.003344;0.000508;0.006261;-0.202008;-0.028065;0.978962")?;
                             rt.execute_trajectory(node, Arm::Y, &target, &offset)
                         })?;
                         if status == Status::Success {
@@ -375,8 +375,8 @@ fn tree_unit3_one_arm(cx: &mut Cx) -> Tick {
             let status = 'fallback3: {
                 let status = cx.leaf(|rt| {
                     let node = "AtPose_21";
-                    let target = rt.resolve_pose(node, "target", "0.434853;-0.099452;0.842584;0.000307;0.000276;-0.025871;0.999665")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.071797;-0.000769;-0.002278;-0.012944;0.425473;0.002821;0.904874")?;
+                    let target = rt.resolve_pose(node, "target", "0.434877;-0.099425;0.84261;0.000307;0.000273;-0.02584;0.999666")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.071788;-0.000766;-0.002289;-0.012929;0.425472;0.002817;0.904875")?;
                     rt.at_pose(node, Arm::X, &target, &offset, 0.01)
                 })?;
                 if status == Status::Success {
@@ -384,8 +384,8 @@ fn tree_unit3_one_arm(cx: &mut Cx) -> Tick {
                 }
                 let status = cx.leaf(|rt| {
                     let node = "ExecuteTrajectory_22";
-                    let target = rt.resolve_pose(node, "target", "0.434853;-0.099452;0.842584;0.000307;0.000276;-0.025871;0.999665")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.071797;-0.000769;-0.002278;-0.012944;0.425473;0.002821;0.904874")?;
+                    let target = rt.resolve_pose(node, "target", "0.434877;-0.099425;0.84261;0.000307;0.000273;-0.02584;0.999666")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.071788;-0.000766;-0.002289;-0.012929;0.425472;0.002817;0.904875")?;
                     rt.execute_trajectory(node, Arm::X, &target, &offset)
                 })?;
                 if status == Status::Success {

@@ -49,7 +49,7 @@ fn tree_unit1_uncoordinated(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "AtPose_2";
                             let target = rt.resolve_pose(node, "target", "{profile_b1_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "0.000333;0.001748;0.039854;-0.017159;-0.01295;0.730548;0.682523")?;
+                            let offset = rt.resolve_pose(node, "offset", "0.000325;0.001743;0.039759;-0.017247;-0.012945;0.730516;0.682555")?;
                             rt.at_pose(node, Arm::X, &target, &offset, 0.01)
                         })?;
                         if status == Status::Success {
@@ -58,7 +58,7 @@ fn tree_unit1_uncoordinated(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "ExecuteTrajectory_3";
                             let target = rt.resolve_pose(node, "target", "{profile_b1_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "0.000333;0.001748;0.039854;-0.017159;-0.01295;0.730548;0.682523")?;
+                            let offset = rt.resolve_pose(node, "offset", "0.000325;0.001743;0.039759;-0.017247;-0.012945;0.730516;0.682555")?;
                             rt.execute_trajectory(node, Arm::X, &target, &offset)
                         })?;
                         if status == Status::Success {
@@ -93,7 +93,7 @@ fn tree_unit1_uncoordinated(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "AtPose_6";
                             let target = rt.resolve_pose(node, "target", "{ink_blue_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "0.010144;0.010765;0.06242;-0.018023;-0.011353;0.671978;0.740265")?;
+                            let offset = rt.resolve_pose(node, "offset", "0.009962;0.010786;0.062327;-0.01808;-0.011439;0.672001;0.740241")?;
                             rt.at_pose(node, Arm::X, &target, &offset, 0.01)
                         })?;
                         if status == Status::Success {
@@ -102,7 +102,7 @@ fn tree_unit1_uncoordinated(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "ExecuteTrajectory_7";
                             let target = rt.resolve_pose(node, "target", "{ink_blue_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "0.010144;0.010765;0.06242;-0.018023;-0.011353;0.671978;0.740265")?;
+                            let offset = rt.resolve_pose(node, "offset", "0.009962;0.010786;0.062327;-0.01808;-0.011439;0.672001;0.740241")?;
                             rt.execute_trajectory(node, Arm::X, &target, &offset)
                         })?;
                         if status == Status::Success {
@@ -136,7 +136,7 @@ fn tree_unit1_uncoordinated(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "AtPose_9";
                             let target = rt.resolve_pose(node, "target", "{profile_c_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.002795;-0.000191;0.0404;-0.002328;-0.011243;-0.726977;0.686566")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.002796;-0.000225;0.040359;-0.002252;-0.011162;-0.726964;0.686581")?;
                             rt.at_pose(node, Arm::Y, &target, &offset, 0.01)
                         })?;
                         if status == Status::Success {
@@ -145,7 +145,7 @@ fn tree_unit1_uncoordinated(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "ExecuteTrajectory_10";
                             let target = rt.resolve_pose(node, "target", "{profile_c_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.002795;-0.000191;0.0404;-0.002328;-0.011243;-0.726977;0.686566")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.002796;-0.000225;0.040359;-0.002252;-0.011162;-0.726964;0.686581")?;
                             rt.execute_trajectory(node, Arm::Y, &target, &offset)
                         })?;
                         if status == Status::Success {
@@ -180,7 +180,7 @@ fn tree_unit1_uncoordinated(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "AtPose_13";
                             let target = rt.resolve_pose(node, "target", "{ink_yellow_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "0.005551;-0.00919;0.06304;-0.00235;-0.011763;-0.734622;0.678371")?;
+                            let offset = rt.resolve_pose(node, "offset", "0.005521;-0.009229;0.063003;-0.00225;-0.011647;-0.734613;0.678383")?;
                             rt.at_pose(node, Arm::Y, &target, &offset, 0.01)
                         })?;
                         if status == Status::Success {
@@ -189,7 +189,7 @@ fn tree_unit1_uncoordinated(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "ExecuteTrajectory_14";
                             let target = rt.resolve_pose(node, "target", "{ink_yellow_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "0.005551;-0.00919;0.06304;-0.00235;-0.011763;-0.734622;0.678371")?;
+                            let offset = rt.resolve_pose(node, "offset", "0.005521;-0.009229;0.063003;-0.00225;-0.011647;-0.734613;0.678383")?;
                             rt.execute_trajectory(node, Arm::Y, &target, &offset)
                         })?;
                         if status == Status::Success {

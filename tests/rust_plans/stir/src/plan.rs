@@ -61,7 +61,7 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "AtPose_2";
                     let target = rt.resolve_pose(node, "target", "{cup_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.067122;0.000716;-0.001781;0.041472;-0.328823;0.011217;0.943414")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.067124;0.000704;-0.001808;0.041484;-0.328842;0.011223;0.943407")?;
                     rt.at_pose(node, Arm::X, &target, &offset, 0.01)
                 })?;
                 if status == Status::Success {
@@ -70,7 +70,7 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "ExecuteTrajectory_3";
                     let target = rt.resolve_pose(node, "target", "{cup_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.067122;0.000716;-0.001781;0.041472;-0.328823;0.011217;0.943414")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.067124;0.000704;-0.001808;0.041484;-0.328842;0.011223;0.943407")?;
                     rt.execute_trajectory(node, Arm::X, &target, &offset)
                 })?;
                 if status == Status::Success {
@@ -132,7 +132,7 @@ fn tree_unit2_uncoordinated(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "AtPose_7";
                             let target = rt.resolve_pose(node, "target", "{spoon_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.039473;-0.003415;0.02871;0.019159;-0.257212;0.023635;0.965876")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.039465;-0.003415;0.028698;0.019136;-0.257241;0.023675;0.965868")?;
                             rt.at_pose(node, Arm::Y, &target, &offset, 0.01)
                         })?;
                         if status == Status::Success {
@@ -141,7 +141,7 @@ fn tree_unit2_uncoordinated(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "ExecuteTrajectory_8";
                             let target = rt.resolve_pose(node, "target", "{spoon_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.039473;-0.003415;0.02871;0.019159;-0.257212;0.023635;0.965876")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.039465;-0.003415;0.028698;0.019136;-0.257241;0.023675;0.965868")?;
                             rt.execute_trajectory(node, Arm::Y, &target, &offset)
                         })?;
                         if status == Status::Success {
@@ -198,7 +198,7 @@ fn tree_unit3_sequential(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "AtPose_11";
                             let target = rt.resolve_pose(node, "target", "{cup_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.017698;0.009033;0.088042;0.26297;0.222885;-0.655728;0.671707")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.017698;0.009042;0.088031;0.262953;0.222862;-0.655702;0.671746")?;
                             rt.at_pose(node, Arm::Y, &target, &offset, 0.01)
                         })?;
                         if status == Status::Success {
@@ -207,7 +207,7 @@ fn tree_unit3_sequential(cx: &mut Cx) -> Tick {
                         let status = cx.leaf(|rt| {
                             let node = "ExecuteTrajectory_12";
                             let target = rt.resolve_pose(node, "target", "{cup_pose}")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.017698;0.009033;0.088042;0.26297;0.222885;-0.655728;0.671707")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.017698;0.009042;0.088031;0.262953;0.222862;-0.655702;0.671746")?;
                             rt.execute_trajectory(node, Arm::Y, &target, &offset)
                         })?;
                         if status == Status::Success {
@@ -314,8 +314,8 @@ fn tree_unit4_uncoordinated(cx: &mut Cx) -> Tick {
                     let status = 'fallback5: {
                         let status = cx.leaf(|rt| {
                             let node = "AtPose_18";
-                            let target = rt.resolve_pose(node, "target", "0.458594;0.225658;0.797667;-0.000238;0.000163;-0.709508;0.704697")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.039473;-0.003415;0.02871;0.019159;-0.257212;0.023635;0.965876")?;
+                            let target = rt.resolve_pose(node, "target", "0.458631;0.225658;0.797667;-0.00032;0.000167;-0.709487;0.704719")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.039465;-0.003415;0.028698;0.019136;-0.257241;0.023675;0.965868")?;
                             rt.at_pose(node, Arm::Y, &target, &offset, 0.01)
                         })?;
                         if status == Status::Success {
@@ -323,8 +323,8 @@ fn tree_unit4_uncoordinated(cx: &mut Cx) -> Tick {
                         }
                         let status = cx.leaf(|rt| {
                             let node = "ExecuteTrajectory_19";
-                            let target = rt.resolve_pose(node, "target", "0.458594;0.225658;0.797667;-0.000238;0.000163;-0.709508;0.704697")?;
-                            let offset = rt.resolve_pose(node, "offset", "-0.039473;-0.003415;0.02871;0.019159;-0.257212;0.023635;0.965876")?;
+                            let target = rt.resolve_pose(node, "target", "0.458631;0.225658;0.797667;-0.00032;0.000167;-0.709487;0.704719")?;
+                            let offset = rt.resolve_pose(node, "offset", "-0.039465;-0.003415;0.028698;0.019136;-0.257241;0.023675;0.965868")?;
                             rt.execute_trajectory(node, Arm::Y, &target, &offset)
                         })?;
                         if status == Status::Success {

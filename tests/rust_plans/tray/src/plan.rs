@@ -45,7 +45,7 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "AtPose_2";
                     let target = rt.resolve_pose(node, "target", "{jug_mug_tray_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.230661;-0.004956;-0.001255;0.014324;0.188849;-0.014115;0.9818")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.230347;-0.00606;-0.002617;0.015193;0.189165;-0.013624;0.981733")?;
                     rt.at_pose(node, Arm::X, &target, &offset, 0.01)
                 })?;
                 if status == Status::Success {
@@ -54,7 +54,7 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "ExecuteTrajectory_3";
                     let target = rt.resolve_pose(node, "target", "{jug_mug_tray_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.230661;-0.004956;-0.001255;0.014324;0.188849;-0.014115;0.9818")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.230347;-0.00606;-0.002617;0.015193;0.189165;-0.013624;0.981733")?;
                     rt.execute_trajectory(node, Arm::X, &target, &offset)
                 })?;
                 if status == Status::Success {
@@ -81,8 +81,8 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
             let status = 'fallback5: {
                 let status = cx.leaf(|rt| {
                     let node = "AtPose_5";
-                    let target = rt.resolve_pose(node, "target", "0.570432;0.264706;0.79989;0.000492;0.000451;-0.027469;0.999622")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.230661;-0.004956;-0.001255;0.014324;0.188849;-0.014115;0.9818")?;
+                    let target = rt.resolve_pose(node, "target", "0.570809;0.262942;0.800458;0.000002;0.001684;-0.027135;0.99963")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.230347;-0.00606;-0.002617;0.015193;0.189165;-0.013624;0.981733")?;
                     rt.at_pose(node, Arm::X, &target, &offset, 0.01)
                 })?;
                 if status == Status::Success {
@@ -90,8 +90,8 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
                 }
                 let status = cx.leaf(|rt| {
                     let node = "ExecuteTrajectory_6";
-                    let target = rt.resolve_pose(node, "target", "0.570432;0.264706;0.79989;0.000492;0.000451;-0.027469;0.999622")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.230661;-0.004956;-0.001255;0.014324;0.188849;-0.014115;0.9818")?;
+                    let target = rt.resolve_pose(node, "target", "0.570809;0.262942;0.800458;0.000002;0.001684;-0.027135;0.99963")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.230347;-0.00606;-0.002617;0.015193;0.189165;-0.013624;0.981733")?;
                     rt.execute_trajectory(node, Arm::X, &target, &offset)
                 })?;
                 if status == Status::Success {

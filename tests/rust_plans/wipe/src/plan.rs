@@ -45,7 +45,7 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "AtPose_2";
                     let target = rt.resolve_pose(node, "target", "{sponge_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.003361;0.003443;0.042939;0.013388;-0.022236;-0.002413;0.99966")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.002983;0.00371;0.042937;0.013266;-0.022671;-0.002622;0.999652")?;
                     rt.at_pose(node, Arm::Y, &target, &offset, 0.01)
                 })?;
                 if status == Status::Success {
@@ -54,7 +54,7 @@ fn tree_unit1_one_arm(cx: &mut Cx) -> Tick {
                 let status = cx.leaf(|rt| {
                     let node = "ExecuteTrajectory_3";
                     let target = rt.resolve_pose(node, "target", "{sponge_pose}")?;
-                    let offset = rt.resolve_pose(node, "offset", "-0.003361;0.003443;0.042939;0.013388;-0.022236;-0.002413;0.99966")?;
+                    let offset = rt.resolve_pose(node, "offset", "-0.002983;0.00371;0.042937;0.013266;-0.022671;-0.002622;0.999652")?;
                     rt.execute_trajectory(node, Arm::Y, &target, &offset)
                 })?;
                 if status == Status::Success {
