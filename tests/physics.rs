@@ -145,7 +145,7 @@ fn physics_failures_name_their_node_and_time() {
 /// table is `cargo run --release -p duet-eval --features mujoco -- --replicas --engine mujoco
 /// --rates 60 --seeds 1`.
 #[test]
-#[ignore = "physics replicas are below the 95 % bar: 15 of 44 (see the book's Simulation chapter); run with --ignored"]
+#[ignore = "physics replicas are below the 95 % bar: 16 of 44 (see the book's Simulation chapter); run with --ignored"]
 fn physics_replicas_of_the_synthetic_set_succeed() {
     if !mujoco() {
         return;
