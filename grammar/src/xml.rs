@@ -100,6 +100,8 @@ pub fn import_xml(xml: &str) -> Result<Plan, XmlError> {
     };
     let mut stack: Vec<Frame> = Vec::new();
     let mut trees: Vec<PlanTree> = Vec::new();
+    // The IDs defined so far: a scan of `trees` per tree is quadratic in a large project.
+    let mut defined: std::collections::BTreeSet<String> = std::collections::BTreeSet::new();
     let mut main: Option<String> = None;
     let mut seen_root = false;
     // Depth inside a <TreeNodesModel>, which is skipped.
@@ -206,7 +208,7 @@ pub fn import_xml(xml: &str) -> Result<Plan, XmlError> {
                                 problem: format!("tree '{id}' has no node"),
                             });
                         };
-                        if trees.iter().any(|tree| tree.id == id) {
+                        if !defined.insert(id.clone()) {
                             return Err(XmlError {
                                 line: frame.line,
                                 node: "BehaviorTree".into(),

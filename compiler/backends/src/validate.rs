@@ -113,7 +113,7 @@ pub fn literal_fits(kind: PortType, text: &str) -> bool {
 /// Walks the trees as they execute (subtrees expanded) and checks every control node is one
 /// BehaviorTree.CPP accepts, every call expanded and every subtree defined and finite.
 fn check_structure(plan: &Plan) -> Result<(), PlanError> {
-    fn walk(node: &PlanNode, plan: &Plan, depth: usize) -> Result<(), PlanError> {
+    fn walk(node: &PlanNode, plan: &TreeIndex<'_>, depth: usize) -> Result<(), PlanError> {
         match node {
             PlanNode::Sequence(children)
             | PlanNode::Fallback(children)
@@ -160,14 +160,14 @@ fn check_structure(plan: &Plan) -> Result<(), PlanError> {
                 problem: "the call of a standard subtree was not expanded".into(),
             }),
             PlanNode::SubTree(id) => {
-                let Some(tree) = plan.trees.iter().find(|tree| tree.id == *id) else {
+                let Some(tree) = plan.tree(id) else {
                     return Err(PlanError {
                         code: Code::InvalidPlan,
                         node: id.clone(),
                         problem: "the subtree is not defined".into(),
                     });
                 };
-                if depth > plan.trees.len() {
+                if depth > plan.plan.trees.len() {
                     return Err(PlanError {
                         code: Code::InvalidPlan,
                         node: id.clone(),
@@ -186,7 +186,33 @@ fn check_structure(plan: &Plan) -> Result<(), PlanError> {
             problem: "the plan has no tree".into(),
         });
     };
-    walk(&main.root, plan, 0)
+    walk(&main.root, &TreeIndex::new(plan), 0)
+}
+
+/// A plan's trees by ID, so that a plan of thousands of subtrees (an imported Groot2 project)
+/// is checked in O(n log n), not by a scan per call. The first tree of an ID counts, as a scan
+/// finds it (two of one ID are refused elsewhere).
+struct TreeIndex<'p> {
+    plan: &'p Plan,
+    by_id: BTreeMap<&'p str, usize>,
+}
+
+impl<'p> TreeIndex<'p> {
+    fn new(plan: &'p Plan) -> Self {
+        let mut by_id = BTreeMap::new();
+        for (index, tree) in plan.trees.iter().enumerate() {
+            by_id.entry(tree.id.as_str()).or_insert(index);
+        }
+        TreeIndex { plan, by_id }
+    }
+
+    fn position(&self, id: &str) -> Option<usize> {
+        self.by_id.get(id).copied()
+    }
+
+    fn tree(&self, id: &str) -> Option<&'p duet_ir::PlanTree> {
+        self.position(id).map(|index| &self.plan.trees[index])
+    }
 }
 
 /// A node of a plan: its tree (index into `Plan::trees`) and its index in that tree's
@@ -358,6 +384,7 @@ pub fn node_at(plan: &Plan, at: NodeRef) -> Option<&PlanNode> {
 pub fn flow(plan: &Plan) -> Vec<FlowProblem> {
     let mut walk = Walk {
         plan,
+        trees: TreeIndex::new(plan),
         problems: Vec::new(),
         written: BTreeSet::new(),
         holding: BTreeSet::new(),
@@ -374,6 +401,7 @@ pub fn flow(plan: &Plan) -> Vec<FlowProblem> {
 /// The state of [`flow`]'s walk.
 struct Walk<'p> {
     plan: &'p Plan,
+    trees: TreeIndex<'p>,
     problems: Vec<FlowProblem>,
     /// Keys some node has written so far.
     written: BTreeSet<String>,
@@ -409,7 +437,7 @@ fn arm_ports(id: &str, ports: &[(String, PortValue)]) -> Vec<String> {
 
 impl Walk<'_> {
     fn tree_index(&self, id: &str) -> Option<usize> {
-        self.plan.trees.iter().position(|tree| tree.id == id)
+        self.trees.position(id)
     }
 
     fn node(&mut self, tree: usize, node: &PlanNode, cursor: &mut usize) {
