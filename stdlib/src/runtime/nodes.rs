@@ -970,22 +970,7 @@ impl Runtime {
         let start = panda::tcp(from);
         let out = panda::solve(&back(&start), from, limits, ik).ok()?;
         let before = panda::solve(&back(target), to, limits, ik).ok()?;
-        let mut segments = Vec::with_capacity(3);
-        let mut at = *from;
-        for next in [out, before, *to] {
-            segments.push(
-                trajectory::plan_joint(
-                    &at,
-                    &next,
-                    limits,
-                    self.config.speed_scale,
-                    self.config.sample_dt_s,
-                )
-                .ok()?,
-            );
-            at = next;
-        }
-        Some(segments)
+        self.through(from, [out, before, *to])
     }
 
     /// The way round for a motion from `from` to `target` (the TCP in the base frame) whose
@@ -999,14 +984,20 @@ impl Runtime {
         let up = panda::solve(&(lift * start), from, limits, ik).ok()?;
         let above = panda::solve(&(lift * target), &up, limits, ik).ok()?;
         let down = panda::solve(target, &above, limits, ik).ok()?;
-        let mut segments = Vec::with_capacity(3);
+        self.through(from, [up, above, down])
+    }
+
+    /// The joint trajectories from `from` through `waypoints`, one segment each; `None` when
+    /// a segment cannot be planned.
+    fn through(&self, from: &Joints, waypoints: [Joints; 3]) -> Option<Vec<Planned>> {
+        let mut segments = Vec::with_capacity(waypoints.len());
         let mut at = *from;
-        for next in [up, above, down] {
+        for next in waypoints {
             segments.push(
                 trajectory::plan_joint(
                     &at,
                     &next,
-                    limits,
+                    &self.config.limits,
                     self.config.speed_scale,
                     self.config.sample_dt_s,
                 )

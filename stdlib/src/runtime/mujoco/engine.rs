@@ -70,6 +70,21 @@ struct GripperCommand {
     closing: bool,
 }
 
+impl ArmQueue {
+    /// Queues `command`, after which the runtime believes the gripper is at `width_m`: the
+    /// command lasts as long as the fingers take from its start width to that one.
+    fn push_gripper(&mut self, command: GripperCommand, width_m: f64) {
+        let duration = if command.speed_mps > 0.0 {
+            (command.from_m - width_m).abs() / command.speed_mps
+        } else {
+            0.0
+        };
+        self.until_s = self.until_s.max(command.start_s + duration);
+        self.width_m = width_m;
+        self.gripper.push(command);
+    }
+}
+
 impl GripperCommand {
     /// The finger target (one finger's opening, m) at `t`.
     fn finger_target(&self, t: f64) -> f64 {
@@ -628,21 +643,17 @@ impl ArmBackend for MujocoArm {
             let from = queue.width_m;
             // Close past the object (to nothing): the fingers stop on it and squeeze with
             // `force_n`, as the Franka Hand's grasp does.
-            queue.gripper.push(GripperCommand {
-                start_s,
-                from_m: from,
-                to_m: 0.0,
-                speed_mps,
-                force_n: force_n.clamp(0.0, Limits::PANDA.gripper_force),
-                closing: true,
-            });
-            let duration = if speed_mps > 0.0 {
-                (from - width_m).abs() / speed_mps
-            } else {
-                0.0
-            };
-            queue.width_m = width_m;
-            queue.until_s = queue.until_s.max(start_s + duration);
+            queue.push_gripper(
+                GripperCommand {
+                    start_s,
+                    from_m: from,
+                    to_m: 0.0,
+                    speed_mps,
+                    force_n: force_n.clamp(0.0, Limits::PANDA.gripper_force),
+                    closing: true,
+                },
+                width_m,
+            );
             world.catch_up();
             // Whether the fingers hold it is physics' to tell later: the grasp was commanded.
             true
@@ -655,21 +666,17 @@ impl ArmBackend for MujocoArm {
             let from = queue.width_m;
             // The fingers open from wherever they closed to (the physical width is not known
             // until physics gets there): from the object's width, the runtime's belief.
-            queue.gripper.push(GripperCommand {
-                start_s,
-                from_m: from,
-                to_m: width_m,
-                speed_mps,
-                force_n: Limits::PANDA.gripper_force,
-                closing: false,
-            });
-            let duration = if speed_mps > 0.0 {
-                (from - width_m).abs() / speed_mps
-            } else {
-                0.0
-            };
-            queue.width_m = width_m;
-            queue.until_s = queue.until_s.max(start_s + duration);
+            queue.push_gripper(
+                GripperCommand {
+                    start_s,
+                    from_m: from,
+                    to_m: width_m,
+                    speed_mps,
+                    force_n: Limits::PANDA.gripper_force,
+                    closing: false,
+                },
+                width_m,
+            );
             world.catch_up();
         })
     }
