@@ -65,7 +65,12 @@ pub(super) fn candidates(context: &Context) -> (Vec<Candidate>, Vec<PairSeries>)
                     settled,
                 });
             }
-            series.push((pair.mi, pair.distance, side, object));
+            series.push(PairSeries {
+                hand: side,
+                object,
+                mi_bits: pair.mi,
+                distance_m: pair.distance,
+            });
         }
     }
     pool_simultaneous_ends(&mut extents, context.timing.leave);
@@ -73,7 +78,7 @@ pub(super) fn candidates(context: &Context) -> (Vec<Candidate>, Vec<PairSeries>)
         .iter()
         .map(|extent| {
             let (start, end) = extent.settled.apply(extent.interval);
-            let mi = &series[extent.pair].0;
+            let mi = &series[extent.pair].mi_bits;
             Candidate {
                 side: extent.side,
                 object: extent.object,
@@ -82,15 +87,6 @@ pub(super) fn candidates(context: &Context) -> (Vec<Candidate>, Vec<PairSeries>)
                 bounds: extent.interval,
                 peak_mi: peak_mi(mi, start, end),
             }
-        })
-        .collect();
-    let series = series
-        .into_iter()
-        .map(|(mi_bits, distance_m, hand, object)| PairSeries {
-            hand,
-            object,
-            mi_bits,
-            distance_m,
         })
         .collect();
     (candidates, series)
