@@ -60,17 +60,7 @@ pub fn fold(mut plan: Plan, library: &Library) -> Plan {
         expander: RefCell::new(Lowerer::expander(library, trees.clone())),
         patterns,
     };
-    let mut count = 0;
-    let folded = Plan {
-        trees: plan
-            .trees
-            .iter()
-            .map(|tree| PlanTree {
-                id: tree.id.clone(),
-                root: folder.node(&tree.root, &mut count),
-            })
-            .collect(),
-    };
+    let folded = folder.plan(&plan);
     // Each fold was checked where it stands; this checks that together they give the plan.
     match library.expand(folded.clone()) {
         Ok(expanded) if expanded == plan => folded,
@@ -156,6 +146,21 @@ struct Folder<'l> {
 }
 
 impl Folder<'_> {
+    /// Every tree of `plan` folded, one leaf counter across the plan.
+    fn plan(&self, plan: &Plan) -> Plan {
+        let mut count = 0;
+        Plan {
+            trees: plan
+                .trees
+                .iter()
+                .map(|tree| PlanTree {
+                    id: tree.id.clone(),
+                    root: self.node(&tree.root, &mut count),
+                })
+                .collect(),
+        }
+    }
+
     /// `node` folded; `count` is the number of leaves of the plan before it, and after it on
     /// return.
     fn node(&self, node: &PlanNode, count: &mut usize) -> PlanNode {
@@ -381,15 +386,5 @@ fn blank_default_names(plan: Plan) -> Plan {
         expander: RefCell::new(Lowerer::expander(Library::prelude(), BTreeSet::new())),
         patterns: Vec::new(),
     };
-    let mut count = 0;
-    Plan {
-        trees: plan
-            .trees
-            .iter()
-            .map(|tree| PlanTree {
-                id: tree.id.clone(),
-                root: folder.node(&tree.root, &mut count),
-            })
-            .collect(),
-    }
+    folder.plan(&plan)
 }
