@@ -216,15 +216,7 @@ fn physical_grasps(
             else {
                 return grasp.clone();
             };
-            let lowest = members
-                .iter()
-                .filter_map(|member| pose_of(member).map(|pose| (member, pose)))
-                .min_by(|a, b| {
-                    a.1.translation
-                        .vector
-                        .z
-                        .total_cmp(&b.1.translation.vector.z)
-                });
+            let lowest = duet_stdlib::runtime::mujoco::mjcf::lowest_member(members, pose_of);
             match (members.first().and_then(|first| pose_of(first)), lowest) {
                 (Some(whole), Some((member, pose))) => duet_stdlib::runtime::GraspRecord {
                     object: member.clone(),

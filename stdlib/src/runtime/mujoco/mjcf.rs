@@ -208,6 +208,23 @@ pub fn estimate_shapes(
     shapes_of(objects, grasps, table_z, &BTreeMap::new(), &[])
 }
 
+/// The member of a unity that stands lowest, the one the others rest on, with its pose
+/// (`pose_of` gives a member's); `None` when no member has a pose.
+pub fn lowest_member(
+    members: &[String],
+    pose_of: impl Fn(&str) -> Option<Pose>,
+) -> Option<(&String, Pose)> {
+    members
+        .iter()
+        .filter_map(|member| pose_of(member).map(|pose| (member, pose)))
+        .min_by(|a, b| {
+            a.1.translation
+                .vector
+                .z
+                .total_cmp(&b.1.translation.vector.z)
+        })
+}
+
 /// A box of `size_m` (its full extents along the object's x, y, z) about the object's origin,
 /// as a manifest or the generator gives it; without a mass, [`ESTIMATED_DENSITY`]'s (within
 /// 0.05–1.5 kg).
@@ -270,16 +287,7 @@ pub fn shapes_of(
     let mut carried: BTreeMap<&str, Vec<Point3<f64>>> = BTreeMap::new();
     let mut passengers: Vec<&str> = Vec::new();
     for (_, members) in unities {
-        let lowest = members
-            .iter()
-            .filter_map(|member| pose_of(member).map(|pose| (member, pose)))
-            .min_by(|a, b| {
-                a.1.translation
-                    .vector
-                    .z
-                    .total_cmp(&b.1.translation.vector.z)
-            });
-        if let Some((support, _)) = lowest {
+        if let Some((support, _)) = lowest_member(members, pose_of) {
             for member in members.iter().filter(|member| *member != support) {
                 passengers.push(member);
                 if let Some(pose) = pose_of(member) {
